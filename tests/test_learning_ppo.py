@@ -10,7 +10,7 @@ import torch
 from marine_marl.errors import InputError
 from marine_marl.learning.checkpoint import Layout, Policy
 from marine_marl.learning.ppo import PPO, ObsNorm, PPOConfig, RewardScaler, gae
-from marine_marl.learning.vec_env import PointGoalVecEnv, unit_to_box
+from marine_marl.learning.vec_env import PointGoalVecEnv, radar_dims, unit_to_box
 
 
 def test_table2_defaults():
@@ -63,6 +63,22 @@ def test_observation_and_action_mappings():
     np.testing.assert_allclose(unit_to_box(np.array([[0.0, 0.0], [1.0, -1.0], [3.0, -2.0]]), low, high),
                                [[0.0, 10.0], [25.0, 0.0], [25.0, 0.0]])
 
+
+
+def test_radar_lengths_also_enter_on_the_near_field_scale():
+    # two radar lines of a 5 nm range, then one other dimension; near field 0.5 nm
+    norm = ObsNorm(np.array([0.0, 0.0, -1.0]), np.array([5.0, 5.0, 1.0]), n_near=2, near_nm=0.5)
+    assert norm.out_dim == 5
+    out = norm(torch.tensor([[0.0, 0.5, 0.25], [5.0, 0.1, -1.0]]))
+    e = np.exp
+    expect = [[-1.0, -0.8, 0.25, 1.0, 2 * e(-1) - 1], [1.0, -0.96, -1.0, 2 * e(-10) - 1, 2 * e(-0.2) - 1]]
+    torch.testing.assert_close(out, torch.tensor(expect, dtype=torch.float32))
+    # 0.1 nm apart near the hull: 0.04 apart linearly, 0.25 apart on the near-field scale
+    near = norm(torch.tensor([[0.15, 0.25, 0.0]]))[0]
+    assert near[1] - near[0] == pytest.approx(0.04) and near[3] - near[4] > 0.25
+    # radar_dims reads the environment's layout; other layouts have no radar
+    assert radar_dims("marine_marl.obs.v1:37") == 37 and radar_dims("point_goal.v1+5") == 0
+    assert ObsNorm(np.zeros(2), np.ones(2), n_near=2, near_nm=None).out_dim == 2
 
 def _ppo(torso, n_envs=6, **cfg):
     env = PointGoalVecEnv(n_envs, max_steps=7)  # short episodes: several starts inside each rollout

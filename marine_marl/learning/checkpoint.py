@@ -16,7 +16,7 @@ import numpy as np
 import torch
 
 from marine_marl.errors import InputError
-from marine_marl.learning.vec_env import unit_to_box
+from marine_marl.learning.vec_env import radar_dims, unit_to_box
 
 FORMAT = "marine_marl.checkpoint.v1"
 PPO_ALGOS = {"ppo-gru": "gru", "ppo-lstm": "lstm", "ppo-mlp": "mlp"}  # algorithm -> PPO torso
@@ -116,10 +116,10 @@ def build_net(algo: str, config: dict, layout: Layout) -> torch.nn.Module:
     if algo == "ddpg":
         from marine_marl.learning.ddpg import Actor, DDPGConfig
 
-        return Actor(layout.obs_low, layout.obs_high, layout.act_dim, DDPGConfig(**config))
+        return Actor(layout.obs_low, layout.obs_high, layout.act_dim, DDPGConfig(**config), radar_dims(layout.name))
     from marine_marl.learning.ppo import ActorCritic, PPOConfig
 
-    return ActorCritic(layout.obs_low, layout.obs_high, layout.act_dim, PPOConfig(**config))
+    return ActorCritic(layout.obs_low, layout.obs_high, layout.act_dim, PPOConfig(**config), radar_dims(layout.name))
 
 
 class Policy:

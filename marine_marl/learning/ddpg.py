@@ -15,13 +15,14 @@ import torch
 from torch import nn
 
 from marine_marl.learning.ppo import ObsNorm, RewardScaler, mlp
-from marine_marl.learning.vec_env import EpisodeLog, VecEnv, unit_to_box
+from marine_marl.learning.vec_env import EpisodeLog, VecEnv, radar_dims, unit_to_box
 
 
 @dataclass
 class DDPGConfig:
     hidden_sizes: tuple[int, ...] = (256, 256)  # actor and critic MLPs
     gamma: float = 0.96  # Table 2, as for PPO
+    near_field_nm: float | None = 0.5  # radar lengths also enter as exp(-d / this), as for PPO
     actor_lr: float = 3e-4  # Table 2's learning rate
     critic_lr: float = 3e-4
     tau: float = 0.005  # target networks: p_target <- (1 - tau) p_target + tau p
@@ -38,10 +39,10 @@ class DDPGConfig:
 class Actor(nn.Module):
     """Normalised observation -> MLP -> tanh: an action in [-1, 1] units."""
 
-    def __init__(self, obs_low, obs_high, act_dim: int, cfg: DDPGConfig):
+    def __init__(self, obs_low, obs_high, act_dim: int, cfg: DDPGConfig, n_radar: int = 0):
         super().__init__()
-        self.norm = ObsNorm(obs_low, obs_high)
-        self.net = mlp([len(obs_low), *cfg.hidden_sizes, act_dim], nn.ReLU, out_gain=0.01)
+        self.norm = ObsNorm(obs_low, obs_high, n_radar, cfg.near_field_nm)
+        self.net = mlp([self.norm.out_dim, *cfg.hidden_sizes, act_dim], nn.ReLU, out_gain=0.01)
 
     def forward(self, obs):
         return torch.tanh(self.net(self.norm(obs)))
@@ -54,10 +55,10 @@ class Actor(nn.Module):
 
 
 class Critic(nn.Module):
-    def __init__(self, obs_low, obs_high, act_dim: int, cfg: DDPGConfig):
+    def __init__(self, obs_low, obs_high, act_dim: int, cfg: DDPGConfig, n_radar: int = 0):
         super().__init__()
-        self.norm = ObsNorm(obs_low, obs_high)
-        self.net = mlp([len(obs_low) + act_dim, *cfg.hidden_sizes, 1], nn.ReLU)
+        self.norm = ObsNorm(obs_low, obs_high, n_radar, cfg.near_field_nm)
+        self.net = mlp([self.norm.out_dim + act_dim, *cfg.hidden_sizes, 1], nn.ReLU)
 
     def forward(self, obs, u):
         return self.net(torch.cat([self.norm(obs), u], -1)).squeeze(-1)
@@ -95,7 +96,7 @@ class DDPG:
         torch.manual_seed(seed)
         self.rng = np.random.default_rng(seed)
         self.env, self.cfg = env, cfg
-        args = (env.obs_low, env.obs_high, env.act_dim, cfg)
+        args = (env.obs_low, env.obs_high, env.act_dim, cfg, radar_dims(env.layout))
         self.net, self.critic = Actor(*args), Critic(*args)
         self.net_target, self.critic_target = copy.deepcopy(self.net), copy.deepcopy(self.critic)
         self.actor_opt = torch.optim.Adam(self.net.parameters(), lr=cfg.actor_lr)

@@ -18,7 +18,7 @@ import torch
 from torch import nn
 
 from marine_marl.errors import InputError
-from marine_marl.learning.vec_env import EpisodeLog, VecEnv, unit_to_box
+from marine_marl.learning.vec_env import EpisodeLog, VecEnv, radar_dims, unit_to_box
 
 TORSOS = ("mlp", "gru", "lstm")
 
@@ -28,6 +28,7 @@ class PPOConfig:
     torso: str = "gru"  # "mlp" | "gru" | "lstm"
     hidden: int = 128  # torso width: GRU units (Table 2); the same for the MLP and LSTM torsos
     head_sizes: tuple[int, ...] = (64, 64)  # hidden layers of the actor and of the critic MLP heads (Fig. 6)
+    near_field_nm: float | None = 0.5  # radar lengths also enter as exp(-d / this) (ObsNorm); None: linear only
     init_log_std: float = -1.0  # state-independent log std in the [-1, 1] action space: 0.37, i.e. 9 deg of rudder
     gamma: float = 0.96  # discount (Table 2)
     gae_lambda: float = 0.99  # GAE lambda (Table 2, Eq. 6)
@@ -61,17 +62,28 @@ def mlp(sizes, activation=nn.Tanh, out_gain: float = 1.0) -> nn.Sequential:
 
 class ObsNorm(nn.Module):
     """Fixed affine map of the env's observation box onto [-1, 1], clipped. The bounds are buffers, so they travel
-    in the weights; a dimension with low == high maps to 0."""
+    in the weights; a dimension with low == high maps to 0.
 
-    def __init__(self, low, high):
+    With ``near_nm``, the first ``n_near`` dimensions (the radar lengths) also enter a second time as
+    2 exp(-d / near_nm) - 1: the linear map puts the few hundred metres where collisions happen into a twentieth of
+    the 5 nm range's span, the exponential one spreads them over most of [-1, 1]."""
+
+    def __init__(self, low, high, n_near: int = 0, near_nm: float | None = None):
         super().__init__()
         low, high = torch.as_tensor(low, dtype=torch.float32), torch.as_tensor(high, dtype=torch.float32)
         half = (high - low) / 2
         self.register_buffer("center", (high + low) / 2)
         self.register_buffer("inv_half", torch.where(half > 0, 1 / half.clamp(min=1e-12), torch.zeros_like(half)))
+        self.n_near = n_near if near_nm else 0
+        self.near_nm = near_nm
+        self.out_dim = len(low) + self.n_near
 
     def forward(self, obs):
-        return ((obs - self.center) * self.inv_half).clamp(-1.0, 1.0)
+        linear = ((obs - self.center) * self.inv_half).clamp(-1.0, 1.0)
+        if not self.n_near:
+            return linear
+        near = 2.0 * torch.exp(-obs[..., :self.n_near].clamp(min=0.0) / self.near_nm) - 1.0
+        return torch.cat([linear, near], -1)
 
 
 class Torso(nn.Module):
@@ -107,10 +119,10 @@ class Torso(nn.Module):
 class ActorCritic(nn.Module):
     """Normalised observation -> shared torso -> actor head (Gaussian mean in [-1, 1] units) and critic head."""
 
-    def __init__(self, obs_low, obs_high, act_dim: int, cfg: PPOConfig):
+    def __init__(self, obs_low, obs_high, act_dim: int, cfg: PPOConfig, n_radar: int = 0):
         super().__init__()
-        self.norm = ObsNorm(obs_low, obs_high)
-        self.torso = Torso(cfg.torso, len(obs_low), cfg.hidden)
+        self.norm = ObsNorm(obs_low, obs_high, n_radar, cfg.near_field_nm)
+        self.torso = Torso(cfg.torso, self.norm.out_dim, cfg.hidden)
         self.actor = mlp([cfg.hidden, *cfg.head_sizes, act_dim], out_gain=0.01)  # initial mean ~ mid-box
         self.critic = mlp([cfg.hidden, *cfg.head_sizes, 1], out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(cfg.init_log_std)))
@@ -221,7 +233,7 @@ class PPO:
         torch.manual_seed(seed)
         self.rng = np.random.default_rng(seed)
         self.env, self.cfg = env, cfg
-        self.net = ActorCritic(env.obs_low, env.obs_high, env.act_dim, cfg)
+        self.net = ActorCritic(env.obs_low, env.obs_high, env.act_dim, cfg, radar_dims(env.layout))
         self.optimizer = torch.optim.Adam(self.net.parameters(), lr=cfg.learning_rate, eps=1e-5)
         self.rewards = RewardScaler(env.n_envs, cfg.gamma)
         self.episodes = EpisodeLog()
