@@ -29,14 +29,13 @@ def fleet(*ships):
     return s[None, :, :2], vel[None], heading[None]
 
 
-def assess(*ships, state=None, yaw_deg_s=None, active=None, cfg=CFG):
+def assess(*ships, state=None, active=None, cfg=CFG):
     pos, vel, heading = fleet(*ships)
     n = pos.shape[1]
     state = EncounterState.zeros(1, n) if state is None else state
-    yaw = np.zeros((1, n)) if yaw_deg_s is None else np.deg2rad(np.array([yaw_deg_s], float))
     act = np.ones((1, n), bool) if active is None else np.array([active])
     radii = domain_radii(np.linalg.norm(vel, axis=-1), 7.0, BEARINGS, DomainConfig())
-    return assess_encounters(pos, vel, heading, yaw, act, radii, state, cfg, AREA), state
+    return assess_encounters(pos, vel, heading, act, radii, state, cfg, AREA), state
 
 
 def at_bearing(rng_nm, bearing_deg, heading_deg=0.0):
@@ -163,11 +162,11 @@ def test_head_on_alteration_keeps_the_encounter_and_complies():
     rep, _ = assess((0, 0, 0, 14), ts, state=state)
     assert rep.in_action_area[0, 0, 1] and state.encounter[0, 0, 1] == Encounter.HEAD_ON
     assert rep.compliance[0, 0, 1] == Compliance.VIOLATION  # standing on into a head-on
-    rep, _ = assess((0, 0, 0, 14), ts, state=state, yaw_deg_s=[2.0, 0.0])
-    assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT  # altering to starboard
-    rep, _ = assess((0, 0, 0, 14), ts, state=state, yaw_deg_s=[-2.0, 0.0])
+    rep, _ = assess((0, 0, 20, 14), ts, state=state)
+    assert rep.compliance[0, 0, 1] == Compliance.VIOLATION  # 20° to starboard is not yet readily apparent
+    rep, _ = assess((0, 0, -35, 14), ts, state=state)
     assert rep.compliance[0, 0, 1] == Compliance.VIOLATION  # to port
-    rep, _ = assess((0.05, 0.1, 35, 14), ts, state=state, yaw_deg_s=[-0.1, 0.0])
+    rep, _ = assess((0.05, 0.1, 35, 14), ts, state=state)
     assert rep.situation[0, 0, 1] != Encounter.HEAD_ON  # read afresh it would be another situation,
     assert state.encounter[0, 0, 1] == Encounter.HEAD_ON  # but the encounter holds,
     assert rep.dcpa_nm[0, 0, 1] < CFG.safe_cpa_nm
@@ -188,8 +187,6 @@ def test_give_way_must_not_pass_ahead():
     assert -cpa[0] < 0  # the OS (at -cpa from the TS) is west of her, ahead of a TS heading west
     assert rep.dcpa_nm[0, 0, 1] < CFG.safe_cpa_nm
     assert rep.compliance[0, 0, 1] == Compliance.VIOLATION
-    rep, _ = assess((0, 0, 40, 14), ts, state=state, yaw_deg_s=[1.0, 0.0])
-    assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT  # still turning to starboard: judged by the turn
     rep, _ = assess((0, 0, 0, 3), ts, state=state)  # slowed to a fifth: the TS crosses ahead
     assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT
 
@@ -216,9 +213,11 @@ def test_overtaking_either_side():
     ts = (0.0, 1.0, 0.0, 5.0)
     rep, _ = assess((0, 0, 0, 14), ts, state=state)
     assert state.encounter[0, 0, 1] == Encounter.OVERTAKING and rep.compliance[0, 0, 1] == Compliance.VIOLATION
-    for yaw in (1.0, -1.0):
-        rep, _ = assess((0, 0, 0, 14), ts, state=state, yaw_deg_s=[yaw, 0.0])
-        assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT
+    for course, want in ((20, Compliance.VIOLATION), (35, Compliance.COMPLIANT), (-35, Compliance.COMPLIANT)):
+        rep, _ = assess((0, 0, course, 14), ts, state=state)
+        assert rep.compliance[0, 0, 1] == want
+    rep, _ = assess((0, 0, 0, 6), ts, state=state)  # or slowed to less than half
+    assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT
 
 
 def test_no_risk_of_collision_no_duty():
@@ -256,14 +255,13 @@ def test_batched_equals_one_env_at_a_time():
     radii = domain_radii(speed, 7.0, BEARINGS, DomainConfig())
     states = [EncounterState.zeros(B, N)] + [EncounterState.zeros(1, N) for _ in range(B)]
     for _ in range(3):
-        yaw = rng.normal(0, 0.02, (B, N))
-        full = assess_encounters(pos, vel, heading, yaw, active, radii, states[0], CFG, AREA)
+        full = assess_encounters(pos, vel, heading, active, radii, states[0], CFG, AREA)
         for b in range(B):
             s = slice(b, b + 1)
-            one = assess_encounters(pos[s], vel[s], heading[s], yaw[s], active[s], radii[s], states[b + 1], CFG, AREA)
+            one = assess_encounters(pos[s], vel[s], heading[s], active[s], radii[s], states[b + 1], CFG, AREA)
             for name in ("range_nm", "dcpa_nm", "tcpa_s", "situation", "compliance", "in_action_area",
                          "n_in_action_area", "multi_ship", "in_danger"):
                 np.testing.assert_array_equal(getattr(full, name)[b], getattr(one, name)[0])
             np.testing.assert_array_equal(states[0].encounter[b], states[b + 1].encounter[0])
         pos = pos + vel * (5 / 3600)
-        heading = heading + yaw * 5
+        heading = heading + rng.normal(0, 0.1, (B, N))  # turning: the judgement changes between steps

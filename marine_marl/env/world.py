@@ -246,7 +246,7 @@ class World:
         self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
         self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active,
                                                   2.0 * self.reward_cfg.d_collision_nm)
-        assess_encounters(self.pos, self.vel_kn, self.heading, self.state.r, self.active, self.domain,
+        assess_encounters(self.pos, self.vel_kn, self.heading, self.active, self.domain,
                           self.enc_state, cfg.encounter, cfg.action_area, out=self.report)
         self.d_goal = np.hypot(self.goal[..., 0] - self.pos[..., 0], self.goal[..., 1] - self.pos[..., 1])
         # route following for scripted ships: pass a route point within the acceptance circle

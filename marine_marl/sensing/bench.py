@@ -66,7 +66,6 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
     fleets = [_random_ships(rng, centre, n_envs, n_ships, length_nm) for _ in range(n_states)]
     chart_id = np.zeros(n_envs, dtype=np.int64)
     active = np.ones((n_envs, n_ships), dtype=bool)
-    yaw_rate = np.zeros((n_envs, n_ships))
     steps = np.full((n_envs, n_ships), 100)
     state, report = EncounterState.zeros(n_envs, n_ships), EncounterReport.empty(n_envs, n_ships)
     radar_out = (np.empty((n_envs, n_ships, radar.n_lines)), np.empty((n_envs, n_ships, radar.n_lines), np.int8))
@@ -80,7 +79,7 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
         t1 = time.perf_counter()
         radii = domain_radii(speed, 7.0, bearings, domain)
         t2 = time.perf_counter()
-        assess_encounters(pos, vel, heading, yaw_rate, active, radii, state, enc_cfg, area, out=report)
+        assess_encounters(pos, vel, heading, active, radii, state, enc_cfg, area, out=report)
         t3 = time.perf_counter()
         grid.nearest_distance(chart_id, pos, active, rewards.d_collision_nm, out=land)
         compute_rewards(obstacle_distance(land, report.range_nm, active), d_goal, d_goal + 0.01, steps, lengths, radii,

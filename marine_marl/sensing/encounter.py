@@ -21,12 +21,14 @@ alteration to starboard moves a head-on TS onto the port bow, which read afresh 
 Compliance, per pair and step, while the TS is in the action area: IMMEDIATE_DANGER when it is inside the observer's
 domain (Rule 2/8 departure: not judged); else COMPLIANT when the predicted CPA is at least ``safe_cpa_nm`` (no risk of
 collision, no duty) or the encounter's rule holds, VIOLATION otherwise. The rules, with "altered" measured from the
-heading held at the encounter's start (+ to starboard) and "altering" the yaw rate now:
+heading held at the encounter's start (+ to starboard). A turn under way does not count until it has made a readily
+apparent alteration (Rule 8(b)): credited by yaw rate, a policy that swings its heading to and fro earns compliance
+while holding its course on average.
 
-- HEAD_ON: altering to starboard, or altered ≥ ``alteration_deg`` to starboard.
-- CROSSING_GIVE_WAY: altering to starboard; or (altered ≥ ``alteration_deg`` to starboard or slowed by
-  ``speed_reduction_frac``) and not going to pass ahead of the TS (at the CPA the observer is not in front of her beam).
-- OVERTAKING: altering either way, or altered ≥ ``alteration_deg`` either way, or slowed (Rule 13 names no side).
+- HEAD_ON: altered ≥ ``alteration_deg`` to starboard.
+- CROSSING_GIVE_WAY: (altered ≥ ``alteration_deg`` to starboard or slowed by ``speed_reduction_frac``) and not going
+  to pass ahead of the TS (at the CPA the observer is not in front of her beam).
+- OVERTAKING: altered ≥ ``alteration_deg`` either way, or slowed (Rule 13 names no side).
 - BEING_OVERTAKEN, CROSSING_STAND_ON (Rule 17): heading within ``stand_on_course_deg`` and speed within
   ``stand_on_speed_kn`` of those at the encounter's start.
 - NONE (a TS in the action area that no rule concerns): COMPLIANT.
@@ -72,7 +74,6 @@ class EncounterConfig(BaseModel):
     abaft_beam_deg: float = Field(22.5, ge=0.0, lt=90.0, description="Overtaking: more than this abaft the beam, "
                                                                      "deg (Rule 13).")
     alteration_deg: float = Field(30.0, gt=0.0, description="A readily apparent course alteration, deg (Rule 8(b)).")
-    min_turn_rate_deg_s: float = Field(0.5, gt=0.0, description="Yaw rate that counts as altering now, deg/s.")
     speed_reduction_frac: float = Field(0.5, gt=0.0, le=1.0, description="Give-way: slowing by this fraction of the "
                                                                          "start speed is an action.")
     stand_on_course_deg: float = Field(5.0, gt=0.0, description="Stand-on: heading kept within this, deg.")
@@ -130,13 +131,12 @@ class EncounterReport:
                                        dtypes.get(f.name, np.float64)) for f in fields(cls)})
 
 
-def assess_encounters(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, yaw_rate: np.ndarray,
-                      active: np.ndarray, domain_radii: np.ndarray, state: EncounterState, cfg: EncounterConfig,
+def assess_encounters(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, active: np.ndarray, domain_radii: np.ndarray, state: EncounterState, cfg: EncounterConfig,
                       action_area: ActionAreaConfig, out: EncounterReport | None = None) -> EncounterReport:
     """Assess every pair and advance ``state`` by one step.
 
     ``pos`` (B, N, 2) nm; ``vel`` (B, N, 2) kn over ground, x east, y north; ``heading`` (B, N) compass rad;
-    ``yaw_rate`` (B, N) rad/s, + to starboard; ``active`` (B, N) bool; ``domain_radii`` (B, N, n) nm, each ship's
+    ``active`` (B, N) bool; ``domain_radii`` (B, N, n) nm, each ship's
     domain on the radar bearings (``ship_domain.domain_radii``).
     """
     B, N = pos.shape[:2]
@@ -144,10 +144,9 @@ def assess_encounters(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, yaw
     deg = np.pi / 180.0
     f64 = np.float64
     _encounter_kernel(np.ascontiguousarray(pos, f64), np.ascontiguousarray(vel, f64),
-                      np.ascontiguousarray(heading, f64), np.ascontiguousarray(yaw_rate, f64),
-                      np.ascontiguousarray(active, np.bool_), np.ascontiguousarray(domain_radii, f64),
+                      np.ascontiguousarray(heading, f64), np.ascontiguousarray(active, np.bool_), np.ascontiguousarray(domain_radii, f64),
                       cfg.head_on_bearing_deg * deg, (90.0 + cfg.abaft_beam_deg) * deg, cfg.alteration_deg * deg,
-                      cfg.min_turn_rate_deg_s * deg, cfg.speed_reduction_frac, cfg.stand_on_course_deg * deg,
+                      cfg.speed_reduction_frac, cfg.stand_on_course_deg * deg,
                       cfg.stand_on_speed_kn, cfg.safe_cpa_nm, cfg.multi_ship_min, cfg.still_speed_kn,
                       action_area.d_f_nm, action_area.nm_per_kn,
                       state.encounter, state.start_heading, state.start_speed,
@@ -189,23 +188,22 @@ def _situation(beta_ts, beta_os, closing, head_on, abaft):
 
 
 @numba.njit(cache=True)
-def _rule_holds(enc, altered, yaw_rate, speed, start_speed, passes_ahead, alteration, min_turn, slow_frac,
-                hold_course, hold_speed):
+def _rule_holds(enc, altered, speed, start_speed, passes_ahead, alteration, slow_frac, hold_course, hold_speed):
     slowed = speed <= (1.0 - slow_frac) * start_speed
     if enc == Encounter.HEAD_ON:
-        return yaw_rate >= min_turn or altered >= alteration
+        return altered >= alteration
     if enc == Encounter.CROSSING_GIVE_WAY:
-        return yaw_rate >= min_turn or ((altered >= alteration or slowed) and not passes_ahead)
+        return (altered >= alteration or slowed) and not passes_ahead
     if enc == Encounter.OVERTAKING:
-        return abs(yaw_rate) >= min_turn or abs(altered) >= alteration or slowed
+        return abs(altered) >= alteration or slowed
     if enc == Encounter.BEING_OVERTAKEN or enc == Encounter.CROSSING_STAND_ON:
         return abs(altered) <= hold_course and abs(speed - start_speed) <= hold_speed
     return True
 
 
 @numba.njit(cache=True)
-def _encounter_kernel(pos, vel, heading, yaw_rate, active, domain_radii, head_on, abaft, alteration, min_turn,
-                      slow_frac, hold_course, hold_speed, safe_cpa, multi_min, still_kn, d_f, nm_per_kn,
+def _encounter_kernel(pos, vel, heading, active, domain_radii, head_on, abaft, alteration, slow_frac, hold_course,
+                      hold_speed, safe_cpa, multi_min, still_kn, d_f, nm_per_kn,
                       st_enc, st_heading, st_speed, rng, rel_bearing, course_diff, dcpa, tcpa, r_action, r_domain,
                       in_area, danger, situation, compliance, n_in_area, multi, in_danger):
     B, N = pos.shape[0], pos.shape[1]
@@ -260,8 +258,8 @@ def _encounter_kernel(pos, vel, heading, yaw_rate, active, domain_radii, head_on
                     # At the CPA, is the observer in front of the TS's beam? (-c is the observer relative to the TS.)
                     passes_ahead = -(cx * np.sin(heading[b, j]) + cy * np.cos(heading[b, j])) > 0.0
                     ok = dcpa[b, i, j] >= safe_cpa or _rule_holds(
-                        st_enc[b, i, j], _wrap(heading[b, i] - st_heading[b, i, j]), yaw_rate[b, i], speed_i,
-                        st_speed[b, i, j], passes_ahead, alteration, min_turn, slow_frac, hold_course, hold_speed)
+                        st_enc[b, i, j], _wrap(heading[b, i] - st_heading[b, i, j]), speed_i, st_speed[b, i, j],
+                        passes_ahead, alteration, slow_frac, hold_course, hold_speed)
                     compliance[b, i, j] = Compliance.COMPLIANT if ok else Compliance.VIOLATION
                 count += inside
                 any_danger |= close
