@@ -10,7 +10,7 @@ import torch
 from marine_marl.errors import InputError
 from marine_marl.learning.checkpoint import Layout, Policy, load_checkpoint, save_checkpoint
 from marine_marl.learning.ddpg import DDPG, DDPGConfig
-from marine_marl.learning.ppo import PPO, PPOConfig
+from marine_marl.learning.ppo import PPO, ActorCritic, PPOConfig
 from marine_marl.learning.vec_env import PointGoalVecEnv
 
 
@@ -78,6 +78,20 @@ def test_mismatched_checkpoint_is_a_clear_error(tmp_path):
     with pytest.raises(InputError, match="trained on layout 'point_goal.v1\\+0', the environment's is 'other'"):
         load_checkpoint(path, expect=replace(layout, name="other"))
 
+
+
+def test_weights_that_do_not_fit_the_network_are_a_clear_error(tmp_path):
+    # a checkpoint of the environment's layout written before the near-field radar inputs: 42 inputs, not 79
+    n = 37
+    layout = Layout("marine_marl.obs.v1:37", n + 5, 2, (0.0,) * (n + 5), (5.0,) * (n + 5), (-25.0, 0.0), (25.0, 20.0))
+    old = PPOConfig(near_field_nm=None)
+    path = tmp_path / "old.pt"
+    save_checkpoint(path, "ppo-gru", {k: v for k, v in asdict(old).items() if k != "near_field_nm"}, layout,
+                    ActorCritic(layout.obs_low, layout.obs_high, 2, old, n).state_dict())
+    with pytest.raises(InputError) as e:
+        Policy.load(path, expect=layout)
+    assert e.value.file == str(path) and e.value.key == "weights"
+    assert "do not fit the network" in e.value.problem and "torso.core.weight_ih" in e.value.problem
 
 def test_other_observation_bounds_load_and_keep_the_trained_normaliser(tmp_path):
     env = PointGoalVecEnv(2)

@@ -122,6 +122,17 @@ def build_net(algo: str, config: dict, layout: Layout) -> torch.nn.Module:
     return ActorCritic(layout.obs_low, layout.obs_high, layout.act_dim, PPOConfig(**config), radar_dims(layout.name))
 
 
+def load_weights(net: torch.nn.Module, weights: dict, file) -> None:
+    """Load a checkpoint's weights into ``net``; InputError when their names or shapes differ (a checkpoint written
+    by a version whose network the config no longer describes, e.g. before the near-field radar inputs)."""
+    try:
+        net.load_state_dict(weights)
+    except RuntimeError as e:
+        detail = " ".join(str(e).split())[:300]
+        raise InputError(f"the weights do not fit the network its config describes (written by another version of "
+                         f"marine-marl? retrain it): {detail}", file=str(file), key="weights") from None
+
+
 class Policy:
     """Deterministic actions (the Gaussian's mean; DDPG's actor) for a batch of observations (B, obs_dim), in the
     env's action box. A recurrent state is carried across calls; ``reset(mask)`` forgets it where episodes start.
@@ -137,7 +148,7 @@ class Policy:
     def load(cls, path, expect: Layout | None = None) -> Policy:
         ck = load_checkpoint(path, expect)
         net = build_net(ck["algo"], ck["config"], ck["layout"])
-        net.load_state_dict(ck["weights"])
+        load_weights(net, ck["weights"], path)
         return cls(net, ck["layout"], ck["algo"])
 
     def reset(self, mask=None) -> None:

@@ -11,7 +11,7 @@ from dataclasses import asdict, fields
 from pathlib import Path
 
 from marine_marl.errors import InputError
-from marine_marl.learning.checkpoint import ALGOS, PPO_ALGOS, Layout, load_checkpoint, save_checkpoint
+from marine_marl.learning.checkpoint import ALGOS, PPO_ALGOS, Layout, load_checkpoint, load_weights, save_checkpoint
 from marine_marl.learning.ddpg import DDPG, DDPGConfig
 from marine_marl.learning.ppo import PPO, PPOConfig
 from marine_marl.learning.vec_env import VecEnv
@@ -66,7 +66,7 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
         cfg = cfg_saved
     learner = (DDPG if algo == "ddpg" else PPO)(env, cfg, seed)
     if saved is not None:
-        learner.net.load_state_dict(saved["weights"])
+        load_weights(learner.net, saved["weights"], ckpt_path)
         learner.load_train_state(saved["train_state"])
     learner.start(seed + learner.iteration)
 

@@ -131,23 +131,25 @@ class EncounterReport:
                                        dtypes.get(f.name, np.float64)) for f in fields(cls)})
 
 
-def assess_encounters(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, active: np.ndarray, domain_radii: np.ndarray, state: EncounterState, cfg: EncounterConfig,
+def assess_encounters(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, active: np.ndarray,
+                      domain_radii: np.ndarray, state: EncounterState, cfg: EncounterConfig,
                       action_area: ActionAreaConfig, out: EncounterReport | None = None) -> EncounterReport:
     """Assess every pair and advance ``state`` by one step.
 
     ``pos`` (B, N, 2) nm; ``vel`` (B, N, 2) kn over ground, x east, y north; ``heading`` (B, N) compass rad;
-    ``active`` (B, N) bool; ``domain_radii`` (B, N, n) nm, each ship's
-    domain on the radar bearings (``ship_domain.domain_radii``).
+    ``active`` (B, N) bool; ``domain_radii`` (B, N, n) nm, each ship's domain on the radar bearings
+    (``ship_domain.domain_radii``).
     """
     B, N = pos.shape[:2]
     out = EncounterReport.empty(B, N) if out is None else out
     deg = np.pi / 180.0
     f64 = np.float64
     _encounter_kernel(np.ascontiguousarray(pos, f64), np.ascontiguousarray(vel, f64),
-                      np.ascontiguousarray(heading, f64), np.ascontiguousarray(active, np.bool_), np.ascontiguousarray(domain_radii, f64),
+                      np.ascontiguousarray(heading, f64), np.ascontiguousarray(active, np.bool_),
+                      np.ascontiguousarray(domain_radii, f64),
                       cfg.head_on_bearing_deg * deg, (90.0 + cfg.abaft_beam_deg) * deg, cfg.alteration_deg * deg,
-                      cfg.speed_reduction_frac, cfg.stand_on_course_deg * deg,
-                      cfg.stand_on_speed_kn, cfg.safe_cpa_nm, cfg.multi_ship_min, cfg.still_speed_kn,
+                      cfg.speed_reduction_frac, cfg.stand_on_course_deg * deg, cfg.stand_on_speed_kn, cfg.safe_cpa_nm,
+                      cfg.multi_ship_min, cfg.still_speed_kn,
                       action_area.d_f_nm, action_area.nm_per_kn,
                       state.encounter, state.start_heading, state.start_speed,
                       out.range_nm, out.rel_bearing, out.course_diff, out.dcpa_nm, out.tcpa_s, out.action_radius_nm,
