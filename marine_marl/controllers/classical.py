@@ -72,6 +72,15 @@ def free_run(land: np.ndarray, bearings: np.ndarray, rel_heading: np.ndarray, ha
     return np.where(blocks, along, np.inf).min(axis=-1)
 
 
+def heading_room(view: ShipView, cfg: LandConfig, rel_heading: np.ndarray,
+                 land_run_nm: float) -> tuple[np.ndarray, np.ndarray]:
+    """The free run along each candidate heading (``free_run`` on the land lines), and the run a heading needs:
+    ``land_run_nm``, never more than to the goal plus the corridor's half-width. Both (B, N, C) nm."""
+    run = free_run(land_lines(view, cfg), line_bearings(view), rel_heading, cfg.half_width_nm)
+    d_goal = np.linalg.norm(view.target - view.pos, axis=-1)[..., None]
+    return run, np.minimum(land_run_nm, d_goal + cfg.half_width_nm)
+
+
 def velocity(heading: np.ndarray, speed_kn: np.ndarray) -> np.ndarray:
     """(..., 2) nm/s, x east, y north, of ships sailing ``heading`` (compass rad) at ``speed_kn``."""
     return np.stack([np.sin(heading), np.cos(heading)], axis=-1) * (speed_kn / S_PER_H)[..., None]

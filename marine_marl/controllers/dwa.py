@@ -20,9 +20,7 @@ from marine_marl.controllers.classical import (
     S_PER_H,
     LandConfig,
     commands,
-    free_run,
-    land_lines,
-    line_bearings,
+    heading_room,
     min_distance,
     others,
     velocity,
@@ -108,10 +106,7 @@ class Dwa(Controller):
         d_ts = np.where(others(view)[:, :, None, :], d_ts, np.inf).min(axis=-1)
 
         # against land: the free run along the new heading, seen from here (the arc is at most ~40 m long)
-        land = land_lines(view, cfg.land)
-        run = free_run(land, line_bearings(view), heading - view.heading[..., None], cfg.land.half_width_nm)
-        d_goal = np.linalg.norm(view.target - view.pos, axis=-1)[..., None]
-        need = np.minimum(cfg.land_run_nm, d_goal + cfg.land.half_width_nm)
+        run, need = heading_room(view, cfg.land, heading - view.heading[..., None], cfg.land_run_nm)
 
         admissible = (d_ts >= cfg.ship_clearance_nm) & (run >= need)
         clearance = np.minimum(np.minimum(d_ts, run), cfg.clearance_cap_nm)

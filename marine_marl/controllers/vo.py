@@ -25,9 +25,7 @@ from marine_marl.controllers.base import Controller, ShipView
 from marine_marl.controllers.classical import (
     LandConfig,
     commands,
-    free_run,
-    land_lines,
-    line_bearings,
+    heading_room,
     min_distance,
     others,
     velocity,
@@ -113,10 +111,8 @@ class Vo(Controller):
         cost = cost + cfg.colregs_penalty * wrong_side.any(axis=-1)
 
         # land: the free run along each heading (whatever the speed)
-        run = free_run(land_lines(view, cfg.land), line_bearings(view), heading[..., 0] - view.heading[..., None],
-                       cfg.land.half_width_nm)
-        d_goal = np.linalg.norm(view.target - view.pos, axis=-1)[..., None]
-        short = run < np.minimum(cfg.land_run_nm, d_goal + cfg.land.half_width_nm)
+        run, need = heading_room(view, cfg.land, heading[..., 0] - view.heading[..., None], cfg.land_run_nm)
+        short = run < need
         cost = cost + cfg.land_penalty * short[..., None]
 
         best = np.argmin(cost.reshape(*cost.shape[:2], -1), axis=-1)
