@@ -34,6 +34,8 @@ class PPOConfig:
     gae_lambda: float = 0.99  # GAE lambda (Table 2, Eq. 6)
     clip_coef: float = 0.20  # epsilon (Table 2, Eq. 9)
     learning_rate: float = 3e-4  # Table 2
+    # (from, to) env steps: learning_rate until `from`, then linearly to 0 at `to`; None: constant
+    lr_anneal_steps: tuple[int, int] | None = None
     n_steps: int = 128  # rollout length per environment: 256 envs x 128 = 32,768 samples per iteration
     epochs: int = 3  # with 4 minibatches: 12 steps of 8,192 samples, about 0.9 s on 2 cores (docs)
     minibatches: int = 4  # each is a subset of environments x the whole rollout
@@ -229,6 +231,9 @@ class PPO:
         if not 1 <= cfg.minibatches <= env.n_envs:
             raise InputError(f"minibatches must be between 1 and the number of environments ({env.n_envs}), "
                              f"got {cfg.minibatches}", key="minibatches")
+        if cfg.lr_anneal_steps is not None and not 0 <= cfg.lr_anneal_steps[0] < cfg.lr_anneal_steps[1]:
+            raise InputError(f"lr_anneal_steps must be (from, to) with 0 <= from < to, got {cfg.lr_anneal_steps}",
+                             key="lr_anneal_steps")
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(seed)
         self.rng = np.random.default_rng(seed)
@@ -280,8 +285,19 @@ class PPO:
         mean, value, _ = self.net(ro.obs[:, envs], ro.init_state[envs], ro.starts[:, envs])
         return gaussian_logprob(ro.actions[:, envs], mean, self.net.log_std), value
 
+    def learning_rate(self) -> float:
+        """The learning rate at the present env step (``lr_anneal_steps``)."""
+        if self.cfg.lr_anneal_steps is None:
+            return self.cfg.learning_rate
+        start, end = self.cfg.lr_anneal_steps
+        done = min(max((self.env_steps - start) / (end - start), 0.0), 1.0)
+        return self.cfg.learning_rate * (1.0 - done)
+
     def update(self, ro: Rollout) -> dict:
         cfg = self.cfg
+        lr = self.learning_rate()
+        for group in self.optimizer.param_groups:
+            group["lr"] = lr
         adv, returns = gae(ro.rewards, ro.values, ro.terminated, ro.truncated, ro.valid, cfg.gamma, cfg.gae_lambda)
         sums = dict.fromkeys(("policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac"), 0.0)
         n_updates = 0
@@ -313,7 +329,7 @@ class PPO:
                     sums["clip_frac"] += (((ratio - 1).abs() > cfg.clip_coef).float() * m).sum().item() / n.item()
                 n_updates += 1
         self.iteration += 1
-        return {k: v / n_updates for k, v in sums.items()}
+        return {**{k: v / n_updates for k, v in sums.items()}, "learning_rate": lr}
 
     def iterate(self) -> dict:
         """One iteration: a rollout and an update; losses and the episodes that ended meanwhile."""

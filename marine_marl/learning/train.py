@@ -7,7 +7,7 @@ import csv
 import math
 import time
 from collections.abc import Callable
-from dataclasses import asdict, fields
+from dataclasses import asdict, fields, replace
 from pathlib import Path
 
 from marine_marl.errors import InputError
@@ -15,6 +15,8 @@ from marine_marl.learning.checkpoint import ALGOS, PPO_ALGOS, Layout, load_check
 from marine_marl.learning.ddpg import DDPG, DDPGConfig
 from marine_marl.learning.ppo import PPO, PPOConfig
 from marine_marl.learning.vec_env import VecEnv
+
+LEG_SETTINGS = ("lr_anneal_steps",)  # learner settings a resumed leg may change; every other one is the checkpoint's
 
 
 def make_config(algo: str, overrides: dict | None) -> PPOConfig | DDPGConfig:
@@ -59,11 +61,11 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
             raise InputError(f"checkpoint was trained with {saved['algo']}, not {algo}", file=str(ckpt_path),
                              key="algo")
         cfg_saved = make_config(algo, saved["config"])
-        differ = [k for k in (config or {}) if getattr(cfg, k) != getattr(cfg_saved, k)]
+        differ = [k for k in (config or {}) if getattr(cfg, k) != getattr(cfg_saved, k) and k not in LEG_SETTINGS]
         if differ:
             raise InputError(f"resuming keeps the checkpoint's config; these settings differ: {', '.join(differ)}",
                              file=str(ckpt_path), key="config")
-        cfg = cfg_saved
+        cfg = replace(cfg_saved, **{k: getattr(cfg, k) for k in LEG_SETTINGS if k in (config or {})})
     learner = (DDPG if algo == "ddpg" else PPO)(env, cfg, seed)
     if saved is not None:
         load_weights(learner.net, saved["weights"], ckpt_path)
@@ -107,10 +109,21 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
 
 
 def _append_row(path: Path, row: dict) -> None:
-    new = not path.is_file()
+    names = None
+    if path.is_file():
+        with open(path, newline="") as f:
+            names = next(csv.reader(f), None)
+    if names is not None and not set(row) <= set(names):  # a resumed run logs a new column: widen the header
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+        names = names + [k for k in row if k not in names]
+        with open(path, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=names)
+            writer.writeheader()
+            writer.writerows(rows)
     with open(path, "a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(row))
-        if new:
+        writer = csv.DictWriter(f, fieldnames=names or list(row))
+        if names is None:
             writer.writeheader()
         writer.writerow(row)
 
