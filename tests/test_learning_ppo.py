@@ -9,7 +9,7 @@ import torch
 
 from marine_marl.errors import InputError
 from marine_marl.learning.checkpoint import Layout, Policy
-from marine_marl.learning.ppo import PPO, ObsNorm, PPOConfig, RewardScaler, gae
+from marine_marl.learning.ppo import PPO, ObsNorm, PPOConfig, RewardScaler, action_bound, gae
 from marine_marl.learning.vec_env import PointGoalVecEnv, radar_dims, unit_to_box
 
 
@@ -97,7 +97,7 @@ def test_replay_reproduces_rollout_logprobs(torso):
         assert ro.init_state.abs().sum() > 0
     assert ro.starts[1:].any() and not ro.valid.all()
     for group in ([0, 3], [5, 1, 2], [4]):  # minibatches are subsets of environments, in any order
-        logp, value = ppo.evaluate(ro, torch.tensor(group))
+        logp, value, _ = ppo.evaluate(ro, torch.tensor(group))
         torch.testing.assert_close(logp, ro.logprobs[:, group], rtol=0, atol=1e-6)
         torch.testing.assert_close(value, ro.values[:-1, group], rtol=0, atol=1e-6)
 
@@ -132,8 +132,8 @@ def test_state_resets_at_episode_starts_in_replay(torso):
     ro = ppo.collect()
     b, s, _ = _first_episode_inside(ro)
     other = replace(ro, init_state=ro.init_state + 1.0)  # another state at the rollout's start
-    logp, _ = ppo.evaluate(ro, torch.tensor([b]))
-    logp_other, _ = ppo.evaluate(other, torch.tensor([b]))
+    logp, _, _ = ppo.evaluate(ro, torch.tensor([b]))
+    logp_other, _, _ = ppo.evaluate(other, torch.tensor([b]))
     assert not torch.allclose(logp[:s], logp_other[:s])  # before the episode start the state matters
     torch.testing.assert_close(logp[s:], logp_other[s:], rtol=0, atol=0)  # from it on it was zeroed
 
@@ -166,6 +166,28 @@ def test_ppo_mlp_learns_to_reach_the_goal():
     random = _success_rate(lambda obs: rng.uniform(-2, 2, (len(obs), 2)))
     trained = _success_rate(Policy(ppo.net, Layout.of(env), "ppo-mlp").act)
     assert random < 0.2 and trained > 0.6, (random, trained)
+
+
+def test_action_bound_by_hand():
+    mean = torch.tensor([[0.5, -0.9], [1.5, 0.0], [-3.0, 2.0]])
+    assert action_bound(mean).tolist() == pytest.approx([0.0, 0.25, 4.0 + 1.0])
+
+
+@pytest.mark.parametrize("bound_coef", [0.0, 1.0])
+def test_a_mean_that_left_the_action_box_is_brought_back(bound_coef):
+    env = PointGoalVecEnv(16)
+    ppo = PPO(env, PPOConfig(torso="mlp", n_steps=32, learning_rate=1e-3, bound_coef=bound_coef, threads=1), seed=0)
+    with torch.no_grad():
+        ppo.net.actor[-1].bias.fill_(3.0)  # every sample clipped to the box's edge: the policy gradient is blind
+    ppo.start(0)
+    for _ in range(10):
+        ppo.iterate()
+    obs = torch.as_tensor(env.reset(1))
+    mean = ppo.net.mean_action(obs, ppo.net.initial_state(len(obs)))[0]
+    if bound_coef:
+        assert mean.max() < 1.3
+    else:
+        assert mean.min() > 2.5
 
 
 def test_reward_scaler_tracks_the_std_of_the_discounted_return():

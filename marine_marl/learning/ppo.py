@@ -40,6 +40,7 @@ class PPOConfig:
     epochs: int = 3  # with 4 minibatches: 12 steps of 8,192 samples, about 0.9 s on 2 cores (docs)
     minibatches: int = 4  # each is a subset of environments x the whole rollout
     ent_coef: float = 0.0
+    bound_coef: float = 1.0  # weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md)
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     norm_adv: bool = True  # advantages standardised per minibatch
@@ -148,6 +149,13 @@ LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 
 def gaussian_logprob(u, mean, log_std):
     return (-0.5 * ((u - mean) * torch.exp(-log_std)) ** 2 - log_std - LOG_SQRT_2PI).sum(-1)
+
+
+def action_bound(mean):
+    """Squared distance of each Gaussian mean (..., act_dim) outside the [-1, 1] box, summed over the action: 0
+    inside. Actions are clipped to the box, so once a mean has left it by a few σ every sample does the same thing
+    and the policy gradient can no longer bring it back (the shipped PPO-GRU's speed sat at 20 kn that way)."""
+    return (torch.relu(mean.abs() - 1.0) ** 2).sum(-1)
 
 
 class RewardScaler:
@@ -281,9 +289,10 @@ class PPO:
         return ro
 
     def evaluate(self, ro: Rollout, envs: torch.Tensor):
-        """Replay the whole rollout of environments ``envs`` from its saved state: log-probs and values (T, len)."""
+        """Replay the whole rollout of environments ``envs`` from its saved state: log-probs and values (T, len) and
+        the Gaussian means (T, len, act_dim)."""
         mean, value, _ = self.net(ro.obs[:, envs], ro.init_state[envs], ro.starts[:, envs])
-        return gaussian_logprob(ro.actions[:, envs], mean, self.net.log_std), value
+        return gaussian_logprob(ro.actions[:, envs], mean, self.net.log_std), value, mean
 
     def learning_rate(self) -> float:
         """The learning rate at the present env step (``lr_anneal_steps``)."""
@@ -299,12 +308,12 @@ class PPO:
         for group in self.optimizer.param_groups:
             group["lr"] = lr
         adv, returns = gae(ro.rewards, ro.values, ro.terminated, ro.truncated, ro.valid, cfg.gamma, cfg.gae_lambda)
-        sums = dict.fromkeys(("policy_loss", "value_loss", "entropy", "approx_kl", "clip_frac"), 0.0)
+        sums = dict.fromkeys(("policy_loss", "value_loss", "entropy", "action_bound", "approx_kl", "clip_frac"), 0.0)
         n_updates = 0
         for _ in range(cfg.epochs):
             for group in np.array_split(self.rng.permutation(self.env.n_envs), cfg.minibatches):
                 envs = torch.from_numpy(group)
-                logp, value = self.evaluate(ro, envs)
+                logp, value, mean = self.evaluate(ro, envs)
                 entropy = (self.net.log_std + 0.5 + LOG_SQRT_2PI).sum()  # state-independent: same for every sample
                 mask = ro.valid[:, envs]
                 m, n = mask.float(), mask.sum().clamp(min=1)
@@ -316,7 +325,8 @@ class PPO:
                 clipped = ratio.clamp(1 - cfg.clip_coef, 1 + cfg.clip_coef)
                 policy_loss = (torch.max(-a * ratio, -a * clipped) * m).sum() / n  # Eq. 9, as a loss
                 value_loss = (0.5 * (value - returns[:, envs]) ** 2 * m).sum() / n
-                loss = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy
+                bound_loss = (action_bound(mean) * m).sum() / n
+                loss = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy + cfg.bound_coef * bound_loss
                 self.optimizer.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(self.net.parameters(), cfg.max_grad_norm)
@@ -325,6 +335,7 @@ class PPO:
                     sums["policy_loss"] += policy_loss.item()
                     sums["value_loss"] += value_loss.item()
                     sums["entropy"] += entropy.item()
+                    sums["action_bound"] += bound_loss.item()
                     sums["approx_kl"] += (((ratio - 1) - log_ratio) * m).sum().item() / n.item()
                     sums["clip_frac"] += (((ratio - 1).abs() > cfg.clip_coef).float() * m).sum().item() / n.item()
                 n_updates += 1
