@@ -1,12 +1,15 @@
 """The §4.3 reproduction: encounter times read off an episode, and the table beside the paper's."""
 
 from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from marine_marl.evaluation.reproduce import PAPER, encounter_times, reproduction_markdown
 from marine_marl.evaluation.runner import run_episode
 from marine_marl.scenario import load_scenario
+from marine_marl.sensing.encounter import Compliance
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -18,6 +21,20 @@ def test_head_on_times_of_the_rule_based_os():
     assert times["entry_s"] == 355.0 and times["entry_nm"] == pytest.approx(2.86, abs=0.01)
     assert times["entry_s"] <= times["first_action_s"] <= times["entry_s"] + 10.0
     assert times["clear_s"] > times["first_action_s"]
+
+
+def test_first_action_is_a_turn_or_a_slowing_not_the_speed_release():
+    t = np.arange(8) * 5.0
+    compliance = np.full((8, 2, 2), Compliance.NOT_APPLICABLE)
+    compliance[2:7, 0, 1] = Compliance.COMPLIANT  # the TS inside from 10 s to 30 s
+    speed = np.array([14.0, 14.0, 14.0, 20.0, 20.0, 18.5, 18.5, 18.5])  # released at entry, slowed at 25 s
+    ep = SimpleNamespace(t=t, compliance=compliance, range_nm=np.full((8, 2, 2), 2.5),
+                         heading_deg=np.zeros((8, 2)), command=np.stack([np.zeros(8), speed], -1)[:, None])
+    assert encounter_times(ep) == {"entry_s": 10.0, "entry_nm": 2.5, "first_action_s": 25.0, "clear_s": 35.0}
+    ep.command[5:, 0, 1] = 20.0  # the rise alone
+    assert encounter_times(ep)["first_action_s"] is None
+    ep.heading_deg[4:, 0] = -6.0  # a turn to port of 6 degrees
+    assert encounter_times(ep)["first_action_s"] == 20.0
 
 
 def test_reproduction_table_has_ours_beside_the_papers():

@@ -21,16 +21,18 @@ PAPER = {"table3_head_on": (345, 2.94, None, 855), "table3_crossing_give_way": (
 
 
 def encounter_times(ep: Episode, ts: int = 1, course_change_deg: float = 5.0, speed_change_kn: float = 1.0) -> dict:
-    """When the TS entered the own ship's action area and how far off it was, when the own ship first acted (its
-    heading ``course_change_deg`` or its commanded speed ``speed_change_kn`` away from those at the entry: with this
-    hull a few degrees of rudder already turn it fast) and when it was clear (the TS out of the action area again).
-    Times in s, distances in nm; None when it did not happen."""
+    """When the TS entered the own ship's action area and how far off it was, when the own ship first took avoiding
+    action (its heading ``course_change_deg`` away from that at the entry: with this hull a few degrees of rudder
+    already turn it fast; or its commanded speed ``speed_change_kn`` below the highest since the entry: the entry
+    releases the speed to the policy (§3.3.2), and a rise is not avoiding action) and when it was clear (the TS out
+    of the action area again). Times in s, distances in nm; None when it did not happen."""
     inside = ep.compliance[:, 0, ts] != Compliance.NOT_APPLICABLE
     if not inside.any():
         return {"entry_s": None, "entry_nm": None, "first_action_s": None, "clear_s": None}
     k0 = int(np.argmax(inside))
     turned = np.abs((ep.heading_deg[k0:, 0] - ep.heading_deg[k0, 0] + 180.0) % 360.0 - 180.0) >= course_change_deg
-    slowed = np.abs(ep.command[k0:, 0, 1] - ep.command[k0, 0, 1]) >= speed_change_kn
+    speed = ep.command[k0:, 0, 1]
+    slowed = np.maximum.accumulate(speed) - speed >= speed_change_kn
     acted = np.flatnonzero(turned | slowed)
     left = np.flatnonzero(~inside[k0:])
     return {"entry_s": float(ep.t[k0]), "entry_nm": float(ep.range_nm[k0, 0, ts]),
