@@ -40,7 +40,7 @@ class PPOConfig:
     epochs: int = 3  # with 4 minibatches: 12 steps of 8,192 samples, about 0.9 s on 2 cores (docs)
     minibatches: int = 4  # each is a subset of environments x the whole rollout
     ent_coef: float = 0.0
-    bound_coef: float = 1.0  # weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md)
+    bound_coef: float = 0.0  # weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md)
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     norm_adv: bool = True  # advantages standardised per minibatch
