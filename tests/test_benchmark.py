@@ -32,6 +32,13 @@ def test_resume_skips_finished_jobs(tmp_path, monkeypatch):
     assert len(again) == 1 and again[0]["algo"] == "apf"
 
 
+def test_a_resumed_run_keeps_the_order_of_the_algorithms(tmp_path):
+    bm.run_benchmark(SET[:1], ["dwa"], tmp_path, workers=1)  # the second algorithm finished first
+    records = bm.run_benchmark(SET[:1], ["apf", "dwa"], tmp_path, workers=1)
+    assert [r["algo"] for r in records] == ["apf", "dwa"]
+    assert bm.table7_markdown(bm.summarise(records)).splitlines()[0] == "| TS number | APF | DWA |"
+
+
 def test_benchmark_command_writes_table_and_figure(tmp_path):
     folder = tmp_path / "set"
     folder.mkdir()

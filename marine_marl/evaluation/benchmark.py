@@ -46,13 +46,14 @@ def run_benchmark(scenario_paths: list[Path], algos: list[str], out_dir, workers
     by_count: dict[int, list[Path]] = {}
     for p in sorted(scenario_paths):
         by_count.setdefault(len(load_scenario(p).ships) - 1, []).append(p)
-    jobs, records = [], []
+    jobs, results = [], {}  # results: chunk file -> its records, in the order of algos and TS counts
     for algo in algos:
         for n_ts, paths in sorted(by_count.items()):
             for k in range(0, len(paths), chunk):
                 done = out / "episodes" / f"{algo}_ts{n_ts}_{k // chunk:03d}.json"
+                results[done] = None
                 if done.is_file():
-                    records += json.loads(done.read_text())
+                    results[done] = json.loads(done.read_text())
                     if progress:
                         progress(len(paths[k:k + chunk]))
                 else:
@@ -63,10 +64,10 @@ def run_benchmark(scenario_paths: list[Path], algos: list[str], out_dir, workers
                 tmp = done.with_suffix(".tmp")
                 tmp.write_text(json.dumps(recs))
                 tmp.replace(done)  # atomic: a job is either finished on disk or not at all
-                records += recs
+                results[done] = recs
                 if progress:
                     progress(len(recs))
-    return records
+    return [r for recs in results.values() for r in recs]  # the same order whether resumed or not
 
 
 def summarise(records: list[dict]) -> dict:
