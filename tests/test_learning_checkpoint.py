@@ -79,7 +79,6 @@ def test_mismatched_checkpoint_is_a_clear_error(tmp_path):
         load_checkpoint(path, expect=replace(layout, name="other"))
 
 
-
 def test_weights_that_do_not_fit_the_network_are_a_clear_error(tmp_path):
     # a checkpoint of the environment's layout written before the near-field radar inputs: 42 inputs, not 79
     n = 37
@@ -92,6 +91,7 @@ def test_weights_that_do_not_fit_the_network_are_a_clear_error(tmp_path):
         Policy.load(path, expect=layout)
     assert e.value.file == str(path) and e.value.key == "weights"
     assert "do not fit the network" in e.value.problem and "torso.core.weight_ih" in e.value.problem
+
 
 def test_other_observation_bounds_load_and_keep_the_trained_normaliser(tmp_path):
     env = PointGoalVecEnv(2)

@@ -51,12 +51,12 @@ def run_benchmark(scenario_paths: list[Path], algos: list[str], out_dir, workers
         for n_ts, paths in sorted(by_count.items()):
             for k in range(0, len(paths), chunk):
                 done = out / "episodes" / f"{algo}_ts{n_ts}_{k // chunk:03d}.json"
-                results[done] = None
                 if done.is_file():
                     results[done] = json.loads(done.read_text())
                     if progress:
                         progress(len(paths[k:k + chunk]))
                 else:
+                    results[done] = None  # filled in below, in its place
                     jobs.append((done, (algo, ALGORITHMS[algo], [str(p) for p in paths[k:k + chunk]], str(root))))
     if jobs:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
