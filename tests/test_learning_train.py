@@ -55,8 +55,8 @@ def test_a_resumed_leg_may_anneal_the_learning_rate(tmp_path):
         writer = csv.DictWriter(f, fieldnames=list(old[0]))
         writer.writeheader()
         writer.writerows(old)
-    # a lower rate, constant to 96 steps, then to 0 at 160
-    anneal = {**TINY, "learning_rate": 1e-4, "lr_anneal_steps": [96, 160], "bound_coef": 1.0}
+    # a lower rate, constant to 96 steps, then to 0 at 160, and a longer discount horizon
+    anneal = {**TINY, "learning_rate": 1e-4, "lr_anneal_steps": [96, 160], "bound_coef": 1.0, "gamma": 0.99}
     train("ppo-gru", _env, steps=160, seed=0, out_dir=tmp_path, config=anneal, resume=True, progress=False)
     rows = _rows(tmp_path)
     assert [{k: v for k, v in r.items() if k != "learning_rate"} for r in rows[:2]] == old
@@ -65,7 +65,7 @@ def test_a_resumed_leg_may_anneal_the_learning_rate(tmp_path):
     assert lrs == pytest.approx([1e-4, 1e-4 * (1 - 32 / 64), 0.0])  # the updates after steps 96, 128, 160
     ck = load_checkpoint(tmp_path / "checkpoint.pt")
     assert ck["config"]["lr_anneal_steps"] == (96, 160) and ck["config"]["bound_coef"] == 1.0
-    assert ck["config"]["learning_rate"] == 1e-4
+    assert ck["config"]["learning_rate"] == 1e-4 and ck["config"]["gamma"] == 0.99
     assert ck["config"]["epochs"] == TINY["epochs"]
     assert ck["train_state"]["optimizer"]["param_groups"][0]["lr"] == 0.0
     with pytest.raises(InputError, match="lr_anneal_steps must be"):

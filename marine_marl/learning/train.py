@@ -16,7 +16,8 @@ from marine_marl.learning.ddpg import DDPG, DDPGConfig
 from marine_marl.learning.ppo import PPO, PPOConfig
 from marine_marl.learning.vec_env import VecEnv
 
-LEG_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef")  # learner settings a resumed leg may change; the rest are fixed
+# learner settings a resumed leg may change; the rest are fixed
+LEG_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma")
 
 
 def make_config(algo: str, overrides: dict | None) -> PPOConfig | DDPGConfig:
