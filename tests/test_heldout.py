@@ -3,7 +3,7 @@
 from click.testing import CliRunner
 
 from marine_marl.cli import main
-from marine_marl.evaluation.heldout import evaluate_heldout
+from marine_marl.evaluation.heldout import evaluate_heldout, heldout_scenarios
 
 
 def test_every_episode_is_counted_once():
@@ -12,6 +12,16 @@ def test_every_episode_is_counted_once():
     for r in res.values():
         assert r["goal"] + r["collision"] + r["grounding"] + r["timeout"] == r["episodes"] == 3
         assert r["success_rate"] == r["goal"] / 3
+
+
+def test_training_waters_can_be_evaluated_for_comparison():
+    held, train = (heldout_scenarios(2, 2, seed0=5, purpose=p) for p in ("eval", "train"))
+    assert [s.name for s in held] == ["gen_eval_5_ts2", "gen_eval_6_ts2"]
+    assert [s.name for s in train] == ["gen_train_5_ts2", "gen_train_6_ts2"]
+    assert held[0].ships[0].start != train[0].ships[0].start  # other waters, not other names
+    res = CliRunner().invoke(main, ["evaluate", "--agent", "os=constant", "--waters", "1", "--ts", "2",
+                                    "--purpose", "train"])
+    assert res.exit_code == 0 and res.output.startswith("2 TSs: success "), res.output
 
 
 def test_evaluate_command():

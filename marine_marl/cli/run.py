@@ -52,8 +52,10 @@ def run(scenario_path, agents, seed, out_dir):
 @click.option("--ts", "ts_counts", multiple=True, type=int, default=(2, 4, 6), show_default=True,
               help="TS counts (repeatable).")
 @click.option("--seed0", default=0, show_default=True, help="First evaluation-waters seed.")
+@click.option("--purpose", type=click.Choice(["eval", "train"]), default="eval", show_default=True,
+              help="Held-out evaluation waters, or the training waters (for comparison).")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
-def evaluate(spec, n_waters, ts_counts, seed0, as_json):
+def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json):
     """Success of an own-ship controller in held-out generated waters with 2, 4 and 6 TSs."""
     import json
 
@@ -62,7 +64,7 @@ def evaluate(spec, n_waters, ts_counts, seed0, as_json):
     agents = _agents([spec])
     if set(agents) != {"os"}:
         raise InputError(f"--agent {spec!r}: evaluation drives the own ship, os=CONTROLLER")
-    res = evaluate_heldout(agents["os"], n_waters, tuple(ts_counts), seed0)
+    res = evaluate_heldout(agents["os"], n_waters, tuple(ts_counts), seed0, purpose=purpose)
     if as_json:
         click.echo(json.dumps(res, indent=2))
         return
