@@ -1,0 +1,11 @@
+# The sixth leg of policies/ppo_gru.pt (policies/README.md), resuming the 40 M-step run: the settings of
+# ppo_gru_settle.yaml, a collision three times as costly as Table 2's (-6000 instead of -2000, docs/model.md,
+# "Reward weights in the last legs"), and a learning rate lowered linearly from 1e-4 to 0 over the leg's 8 M steps.
+waters:
+  goal: {min_nm: 1.5, max_nm: 8.0}
+  generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}}
+  env: {rewards: {r_collision: -6000.0}}
+learner:
+  learning_rate: 1.0e-4
+  lr_anneal_steps: [40009728, 48005120]
+  bound_coef: 1.0
