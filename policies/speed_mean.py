@@ -7,7 +7,6 @@ own ship's steps of some scenarios, split by whether a TS is in its action area 
 import sys
 
 import numpy as np
-import torch
 
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.world import World
@@ -23,15 +22,14 @@ def speed_means(policy_path, scenario_paths) -> tuple[np.ndarray, np.ndarray]:
     for path in scenario_paths:
         w = World([with_controllers(load_scenario(path), {"os": "external"})], EnvConfig())
         w.reset(0)
-        own, state = int(w.own[0]), policy.net.initial_state(1)
+        policy.reset()
+        own = int(w.own[0])
         driven = np.zeros((1, w.n_ships), bool)
         driven[0, own] = True
         while w.active[0, own]:
-            obs = torch.as_tensor(w.observations()[0, own:own + 1].astype(np.float32))
-            with torch.no_grad():
-                u, state = policy.net.mean_action(obs, state)
+            u = policy.mean(w.observations()[0, own:own + 1])
             actions = np.zeros((1, w.n_ships, 2))
-            actions[0, own] = unit_to_box(u.numpy(), policy.act_low, policy.act_high)[0]
+            actions[0, own] = unit_to_box(u, policy.act_low, policy.act_high)[0]
             means.append(float(u[0, 1]))
             inside.append(bool(w.report.n_in_action_area[0, own] > 0))
             w.step(actions, driven)

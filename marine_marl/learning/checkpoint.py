@@ -160,6 +160,10 @@ class Policy:
                 self.state[torch.as_tensor(np.asarray(mask, bool))] = 0.0
 
     def act(self, obs) -> np.ndarray:
+        return unit_to_box(self.mean(obs), self.act_low, self.act_high)
+
+    def mean(self, obs) -> np.ndarray:
+        """The action in the network's [-1, 1] units before clipping (B, act_dim); advances the carried state."""
         obs = torch.as_tensor(np.asarray(obs, np.float32))
         if obs.ndim != 2 or obs.shape[1] != self.layout.obs_dim:
             raise InputError(f"policy takes observations of shape (B, {self.layout.obs_dim}), got {tuple(obs.shape)}")
@@ -167,4 +171,4 @@ class Policy:
             self.state = self.net.initial_state(len(obs))
         with torch.no_grad():
             u, self.state = self.net.mean_action(obs, self.state)
-        return unit_to_box(u.numpy(), self.act_low, self.act_high)
+        return u.numpy()
