@@ -16,7 +16,8 @@ def rewards(n, cfg=CFG, **given):
     state = {"d_obstacle_nm": np.full((1, n), 1.0), "d_goal_nm": np.full((1, n), 2.0),
              "prev_d_goal_nm": np.full((1, n), 2.0), "steps": np.full((1, n), 10),
              "radar_nm": np.full((1, n, N_LINES), 5.0), "domain_radii": np.full((1, n, N_LINES), 0.2),
-             "compliance": np.zeros((1, n, n), np.int8), "active": np.ones((1, n), bool)}
+             "compliance": np.zeros((1, n, n), np.int8), "active": np.ones((1, n), bool),
+             "heading_error": np.zeros((1, n))}
     state.update(given)
     if "prev_d_goal_nm" not in given:
         state["prev_d_goal_nm"] = state["d_goal_nm"]
@@ -52,6 +53,17 @@ def test_guided_rewards_closing_on_the_goal(unit, per_nm):
     np.testing.assert_allclose(terms.guided, [[0.35 * step * per_nm, -0.35 * step * per_nm]])
 
 
+def test_course_keeping_only_while_no_ts_is_in_the_action_area():
+    # κ (cos ψ_e − 1): off by default; with κ = 10, 60° off the goal costs 5 a step, but not once a TS is in the area
+    psi = np.array([[np.pi / 3, np.pi / 3, -np.pi, 0.0]])
+    comp = np.zeros((1, 4, 4), np.int8)
+    comp[0, 1, 0] = C.VIOLATION
+    assert not rewards(4, heading_error=psi, compliance=comp).guided.any()
+    terms = rewards(4, RewardConfig(course_keeping=10.0), heading_error=psi, compliance=comp)
+    np.testing.assert_allclose(terms.guided, [[-5.0, 0.0, -20.0, 0.0]], atol=1e-12)
+    np.testing.assert_allclose(terms.total - terms.guided, rewards(4, heading_error=psi, compliance=comp).total)
+
+
 def test_colregs_cases():
     comp = np.zeros((7, 3, 3), np.int8)  # seven envs of three ships; ship 0 observes TSs 1 and 2
     comp[:, 0, 1:] = [[0, 0], [C.COMPLIANT, 0], [C.VIOLATION, 0], [C.COMPLIANT, C.VIOLATION],
@@ -59,7 +71,7 @@ def test_colregs_cases():
     d_goal = np.full((7, 3), 2.0)
     d_goal[6, 0] = 0.05
     terms = compute_rewards(np.ones((7, 3)), d_goal, d_goal, np.zeros((7, 3)), np.full((7, 3, N_LINES), 5.0),
-                            np.full((7, 3, N_LINES), 0.2), comp, np.ones((7, 3), bool), CFG)
+                            np.full((7, 3, N_LINES), 0.2), comp, np.ones((7, 3), bool), np.zeros((7, 3)), CFG)
     np.testing.assert_allclose(terms.colregs[:, 0], [2.0 / 2.0,  # no TS in the action area: γ_h / d
                                                      6.0 * 2.0,  # compliant: +γ d
                                                      -6.0 * 2.0,  # violating: −γ d
@@ -116,7 +128,8 @@ def test_batched_equals_one_env_at_a_time():
     state = {"d_obstacle_nm": rng.uniform(0, 1, (B, N)), "d_goal_nm": rng.uniform(0, 3, (B, N)),
              "prev_d_goal_nm": rng.uniform(0, 3, (B, N)), "steps": rng.integers(0, 1000, (B, N)),
              "radar_nm": rng.uniform(0, 5, (B, N, N_LINES)), "domain_radii": rng.uniform(0.15, 0.5, (B, N, N_LINES)),
-             "compliance": rng.integers(0, 4, (B, N, N)).astype(np.int8), "active": rng.random((B, N)) > 0.2}
+             "compliance": rng.integers(0, 4, (B, N, N)).astype(np.int8), "active": rng.random((B, N)) > 0.2,
+             "heading_error": rng.uniform(-np.pi, np.pi, (B, N))}
     full = compute_rewards(**state, cfg=CFG)
     for b in range(B):
         one = compute_rewards(**{k: v[b:b + 1] for k, v in state.items()}, cfg=CFG)

@@ -270,7 +270,8 @@ class World:
         grounded = was_active & (self.land_nm <= d_col) & ~hit_ship
         reached = was_active & (self.d_goal <= self.reward_cfg.d_goal_nm) & ~hit_ship & ~grounded
         rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.d_goal, self.prev_d_goal, self.goal_steps,
-                                  self.radar, self.domain, self.report.compliance, was_active, self.reward_cfg)
+                                  self.radar, self.domain, self.report.compliance, was_active, self.heading_error(),
+                                  self.reward_cfg)
         if self.goal_sampler is not None and reached.any():
             self._new_goals(reached)
             reached = np.zeros_like(reached)
@@ -310,11 +311,15 @@ class World:
         obs = np.empty((self.n_envs, self.n_ships, n + N_OS_STATE))
         obs[..., :n] = self.radar
         obs[..., n:n + 2] = self.command
-        bearing = np.arctan2(self.goal[..., 0] - self.pos[..., 0], self.goal[..., 1] - self.pos[..., 1])
-        obs[..., n + 2] = np.degrees(wrap_pi(bearing - self.heading))
+        obs[..., n + 2] = np.degrees(self.heading_error())
         obs[..., n + 3] = np.minimum(self.d_goal, self.cfg.goal_distance_cap_nm)
         obs[..., n + 4] = self.collided
         return obs
+
+    def heading_error(self) -> np.ndarray:
+        """(B, N) rad: ψ_e of Eq. 16, the bearing of the goal minus the heading, + when the goal is to starboard."""
+        bearing = np.arctan2(self.goal[..., 0] - self.pos[..., 0], self.goal[..., 1] - self.pos[..., 1])
+        return wrap_pi(bearing - self.heading)
 
     def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(low, high), each (n_lines + 5,), shared by every ship (the largest vessel's limits)."""

@@ -25,11 +25,15 @@ def encounter_times(ep: Episode, ts: int = 1, course_change_deg: float = 5.0, sp
     action (its heading ``course_change_deg`` away from that at the entry: with this hull a few degrees of rudder
     already turn it fast; or its commanded speed ``speed_change_kn`` below the highest since the entry: the entry
     releases the speed to the policy (§3.3.2), and a rise is not avoiding action) and when it was clear (the TS out
-    of the action area again). Times in s, distances in nm; None when it did not happen."""
+    of the action area again). Also how far the own ship's heading was off the bearing of its goal at the entry
+    (deg, + to starboard): the encounter is judged from that heading, so an own ship that bore away before the entry
+    meets another encounter than the scenario's. Times in s, distances in nm; None when it did not happen."""
     inside = ep.compliance[:, 0, ts] != Compliance.NOT_APPLICABLE
     if not inside.any():
-        return {"entry_s": None, "entry_nm": None, "first_action_s": None, "clear_s": None}
+        return {"entry_s": None, "entry_nm": None, "first_action_s": None, "clear_s": None, "off_goal_deg": None}
     k0 = int(np.argmax(inside))
+    (x, y), (gx, gy) = ep.pos[k0, 0], ep.scenario.ships[0].goal
+    off_goal = (ep.heading_deg[k0, 0] - np.degrees(np.arctan2(gx - x, gy - y)) + 180.0) % 360.0 - 180.0
     turned = np.abs((ep.heading_deg[k0:, 0] - ep.heading_deg[k0, 0] + 180.0) % 360.0 - 180.0) >= course_change_deg
     speed = ep.command[k0:, 0, 1]
     slowed = np.maximum.accumulate(speed) - speed >= speed_change_kn
@@ -37,7 +41,7 @@ def encounter_times(ep: Episode, ts: int = 1, course_change_deg: float = 5.0, sp
     left = np.flatnonzero(~inside[k0:])
     return {"entry_s": float(ep.t[k0]), "entry_nm": float(ep.range_nm[k0, 0, ts]),
             "first_action_s": float(ep.t[k0 + acted[0]]) if len(acted) else None,
-            "clear_s": float(ep.t[k0 + left[0]]) if len(left) else None}
+            "clear_s": float(ep.t[k0 + left[0]]) if len(left) else None, "off_goal_deg": float(off_goal)}
 
 
 def reproduce(out_dir, policy: str = "policies/ppo_gru.pt", scenarios_dir: str | Path = "scenarios",
@@ -54,6 +58,8 @@ def reproduce(out_dir, policy: str = "policies/ppo_gru.pt", scenarios_dir: str |
                       "time_s": metrics["ships"]["os"]["time_s"]}
         if name in PAPER:
             rows[name].update(encounter_times(ep))
+            judged = metrics["ships"]["os"]["ships"]["ts1"].get("encounter") or {}
+            rows[name].update(judged_as=judged.get("type"), verdict=judged.get("verdict"))
             rows[name]["paper"] = dict(zip(("entry_s", "entry_nm", "first_action_s", "clear_s"), PAPER[name]))
     return rows
 
@@ -63,7 +69,8 @@ def reproduction_markdown(rows: dict) -> str:
         return "—" if v is None else format(v, spec)
 
     lines = ["| encounter | OS outcome | action-area entry (s, nm): ours / paper | first action (s): ours / paper "
-             "| clear (s): ours / paper |", "|---|---|---|---|---|"]
+             "| clear (s): ours / paper | OS heading off its goal at entry (deg) | judged as: verdict |",
+             "|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
         if "paper" not in r:
             continue
@@ -72,7 +79,8 @@ def reproduction_markdown(rows: dict) -> str:
                      f"{cell(r['entry_s'], '.0f')}, {cell(r['entry_nm'], '.2f')} / {cell(p['entry_s'], '.0f')}, "
                      f"{cell(p['entry_nm'], '.2f')} | {cell(r['first_action_s'], '.0f')} / "
                      f"{cell(p['first_action_s'], '.0f')} | {cell(r['clear_s'], '.0f')} / "
-                     f"{cell(p['clear_s'], '.0f')} |")
+                     f"{cell(p['clear_s'], '.0f')} | {cell(r['off_goal_deg'], '+.0f')} | "
+                     f"{(r['judged_as'] or '—').replace('_', ' ')}: {r['verdict'] or '—'} |")
     lines += ["", "| figure | scenario | OS outcome | time (s) |", "|---|---|---|---|"]
     lines += [f"| {r['figure']} | {name} | {r['outcome']} | {r['time_s']:.0f} |" for name, r in rows.items()]
     return "\n".join(lines) + "\n"

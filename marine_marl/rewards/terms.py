@@ -5,6 +5,9 @@ Read as follows (DESIGN.md Modelling 6; docs/model.md gives the reasons):
 - Eq. 18, ending: r_collision when the nearest obstacle (land, chart edge or ship centre) is within d_collision, else
   r_goal when the goal is within d_goal, else 0. A collision on the step the goal is reached counts as a collision.
 - Eq. 19, guided: β (d_t − d_{t−1}), d the distance to the goal (nm); β < 0, so closing on the goal is rewarded.
+  Not in the paper, off by default: while no TS is in the action area, κ (cos ψ_e − 1) is added, ψ_e the heading
+  error to the goal, so that the course is held until the action area says to act (§2.2: "premature action makes
+  little sense"; docs/model.md, "Course keeping").
 - Eq. 20, COLREGs, per ship from the judgement of each TS (``Compliance``): 0 if any TS is inside the domain
   (immediate danger); else γ_h / max(d_t, d_goal) if no TS is in the action area; else γ · d_t · (n_compliant −
   n_violating) / (n_compliant + n_violating) over the TSs in the action area, which for one TS is +γ d_t when compliant
@@ -50,6 +53,8 @@ class RewardConfig(BaseModel):
     zeta: float = Field(-3.5, description="Ship domain reward weight ζ (Eq. 21; ξ in Table 2).")
     domain_depth_scale_nm2: float = Field(4.0, gt=0.0, description="Divisor of the summed squared violation depths "
                                                                    "(Eq. 21), nm².")
+    course_keeping: float = Field(0.0, ge=0.0, description="κ: weight of κ (cos ψ_e − 1) in the guided reward "
+                                  "while no TS is in the action area (not in the paper; 0 turns it off).")
     eta: float = Field(0.008, description="Path optimisation weight η (Eq. 22).")
     eta_h: float = Field(5.0, gt=0.0, description="Path optimisation hyperparameter η_h (Eq. 22).")
 
@@ -75,24 +80,25 @@ def obstacle_distance(land_nm: np.ndarray, range_nm: np.ndarray, active: np.ndar
 
 def compute_rewards(d_obstacle_nm: np.ndarray, d_goal_nm: np.ndarray, prev_d_goal_nm: np.ndarray, steps: np.ndarray,
                     radar_nm: np.ndarray, domain_radii: np.ndarray, compliance: np.ndarray, active: np.ndarray,
-                    cfg: RewardConfig) -> RewardTerms:
+                    heading_error: np.ndarray, cfg: RewardConfig) -> RewardTerms:
     """All of Eq. 18-23 for every ship, (B, N) each. Distances in nm; ``steps`` (B, N) is m of Eq. 22; ``radar_nm``
     and ``domain_radii`` (B, N, n) are ξ_i and r_θi; ``compliance`` (B, N, N) the ``Compliance`` of each observer
-    toward each TS (``EncounterReport.compliance``)."""
+    toward each TS (``EncounterReport.compliance``); ``heading_error`` (B, N) ψ_e, rad."""
     f64 = np.float64
     beta = cfg.beta * (NM if cfg.guided_distance_unit == "m" else 1.0)  # Eq. 19 with d in the chosen unit
     out = np.empty((6,) + np.shape(d_goal_nm))
     _reward_kernel(*(np.ascontiguousarray(a, f64) for a in (d_obstacle_nm, d_goal_nm, prev_d_goal_nm, steps, radar_nm,
                                                               domain_radii)),
                    np.ascontiguousarray(compliance, np.int8), np.ascontiguousarray(active, np.bool_),
-                   cfg.r_collision, cfg.r_goal, cfg.d_collision_nm, cfg.d_goal_nm, beta, cfg.gamma, cfg.gamma_h,
-                   cfg.zeta, cfg.domain_depth_scale_nm2, cfg.eta, cfg.eta_h, out)
+                   np.ascontiguousarray(heading_error, f64), cfg.r_collision, cfg.r_goal, cfg.d_collision_nm,
+                   cfg.d_goal_nm, beta, cfg.course_keeping, cfg.gamma, cfg.gamma_h, cfg.zeta,
+                   cfg.domain_depth_scale_nm2, cfg.eta, cfg.eta_h, out)
     return RewardTerms(*out)
 
 
 @numba.njit(cache=True)
-def _reward_kernel(d_obs, d_goal, prev_d_goal, steps, radar, radii, compliance, active, r_collision, r_goal,
-                   d_collision, goal_radius, beta, gamma, gamma_h, zeta, depth_scale, eta, eta_h, out):
+def _reward_kernel(d_obs, d_goal, prev_d_goal, steps, radar, radii, compliance, active, heading_error, r_collision,
+                   r_goal, d_collision, goal_radius, beta, kappa, gamma, gamma_h, zeta, depth_scale, eta, eta_h, out):
     B, N = d_goal.shape
     for b in range(B):
         for i in range(N):
@@ -117,6 +123,7 @@ def _reward_kernel(d_obs, d_goal, prev_d_goal, steps, radar, radii, compliance, 
                 colregs = 0.0
             elif n_ok + n_bad == 0:
                 colregs = gamma_h / max(d, goal_radius)
+                guided += kappa * (np.cos(heading_error[b, i]) - 1.0)  # course keeping, off at κ = 0
             else:
                 colregs = gamma * d * (n_ok - n_bad) / (n_ok + n_bad)
             # Eq. 21: the summed squared depth of the lines inside the domain.

@@ -71,6 +71,7 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
     radar_out = (np.empty((n_envs, n_ships, radar.n_lines)), np.empty((n_envs, n_ships, radar.n_lines), np.int8))
     land = np.empty((n_envs, n_ships))
     d_goal = np.full((n_envs, n_ships), 2.0)
+    heading_error = np.full((n_envs, n_ships), 0.3)
 
     def step(fleet, clock):
         pos, heading, vel, speed = fleet
@@ -83,7 +84,7 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
         t3 = time.perf_counter()
         grid.nearest_distance(chart_id, pos, active, rewards.d_collision_nm, out=land)
         compute_rewards(obstacle_distance(land, report.range_nm, active), d_goal, d_goal + 0.01, steps, lengths, radii,
-                        report.compliance, active, rewards)
+                        report.compliance, active, heading_error, rewards)
         t4 = time.perf_counter()
         clock += np.array([t1 - t0, t2 - t1, t3 - t2, t4 - t3])
 
