@@ -52,3 +52,7 @@ def test_reproduction_table_has_ours_beside_the_papers():
                                                  PAPER["table3_head_on"]))}}
     md = reproduction_markdown(rows)
     assert "| head on | goal | 355, 2.86 / 345, 2.94 | 360 / — | 800 / 855 | +8 | crossing stand on: violation |" in md
+    rows["table3_head_on"]["off_goal_deg"] = -0.3  # rounds to no sign; and no entry at all gives a dash
+    assert "| 800 / 855 | +0 |" in reproduction_markdown(rows)
+    rows["table3_head_on"].update(off_goal_deg=None, judged_as=None, verdict=None)
+    assert "| 800 / 855 | — | —: — |" in reproduction_markdown(rows)
