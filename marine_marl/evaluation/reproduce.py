@@ -75,11 +75,12 @@ def reproduction_markdown(rows: dict) -> str:
         if "paper" not in r:
             continue
         p = r["paper"]
+        off = None if r["off_goal_deg"] is None else round(r["off_goal_deg"])  # an integer: no "-0"
         lines.append(f"| {name.removeprefix('table3_').replace('_', ' ')} | {r['outcome']} | "
                      f"{cell(r['entry_s'], '.0f')}, {cell(r['entry_nm'], '.2f')} / {cell(p['entry_s'], '.0f')}, "
                      f"{cell(p['entry_nm'], '.2f')} | {cell(r['first_action_s'], '.0f')} / "
                      f"{cell(p['first_action_s'], '.0f')} | {cell(r['clear_s'], '.0f')} / "
-                     f"{cell(p['clear_s'], '.0f')} | {cell(None if r['off_goal_deg'] is None else round(r['off_goal_deg']), '+d')} | "
+                     f"{cell(p['clear_s'], '.0f')} | {cell(off, '+d')} | "
                      f"{(r['judged_as'] or '—').replace('_', ' ')}: {r['verdict'] or '—'} |")
     lines += ["", "| figure | scenario | OS outcome | time (s) |", "|---|---|---|---|"]
     lines += [f"| {r['figure']} | {name} | {r['outcome']} | {r['time_s']:.0f} |" for name, r in rows.items()]
