@@ -138,31 +138,6 @@ def test_state_resets_at_episode_starts_in_replay(torso):
     torch.testing.assert_close(logp[s:], logp_other[s:], rtol=0, atol=0)  # from it on it was zeroed
 
 
-class _NewGoalEvery5(PointGoalVecEnv):
-    """The toy env, flagging a new goal (as training waters do on arrival) on every fifth step of env 0."""
-
-    def step(self, actions):
-        out = super().step(actions)
-        self.k = getattr(self, "k", 0) + 1
-        out[-1]["new_goal"] = np.arange(self.n_envs) == 0 if self.k % 5 == 0 else np.zeros(self.n_envs, bool)
-        return out
-
-
-@pytest.mark.parametrize("reset_at_new_goal", [False, True])
-def test_state_reset_at_a_new_goal_is_a_setting(reset_at_new_goal):
-    env = _NewGoalEvery5(4, max_steps=50)  # no episode ends inside the rollout
-    ppo = PPO(env, PPOConfig(n_steps=20, threads=1, state_reset_at_new_goal=reset_at_new_goal), seed=1)
-    ppo.start(1)
-    ro = ppo.collect()
-    # the observation after each flagged step starts a passage: zeroed state, when the setting asks for it
-    want = torch.zeros(20, 4, dtype=torch.bool)
-    want[0] = True
-    want[5::5, 0] = reset_at_new_goal
-    assert torch.equal(ro.starts, want)
-    logp, _, _ = ppo.evaluate(ro, torch.arange(4))  # the replay zeroes it at the same places
-    torch.testing.assert_close(logp, ro.logprobs, rtol=0, atol=1e-6)
-
-
 def test_bad_config_is_reported():
     with pytest.raises(InputError, match="torso 'rnn'"):
         _ppo("rnn")

@@ -33,7 +33,6 @@ def test_own_ship_is_driven_and_episodes_restart():
     assert len(done0) == 1 and returns[done0[0], 0] > 5000.0
     assert restarted[done0[0] + 1, 0] and not restarted[done0[0], 0]
     assert np.isnan(returns[:, 1]).all()  # env 1 circles at full rudder: still sailing
-    assert not info["new_goal"].any()  # without a goal sampler an arrival ends the episode
 
 
 def test_truncation_at_the_step_cap():
@@ -53,14 +52,12 @@ def test_new_goal_on_arrival_keeps_the_episode_going():
 
     env = OwnShipVecEnv([load_scenario_text(SHORT)], goal_sampler=sampler)
     env.reset(0)
-    rewards, new_goal = [], []
+    rewards = []
     for _ in range(38):
-        _, rew, term, trunc, _, info = env.step(np.array([[0.0, 14.0]]))
+        _, rew, term, trunc, _, _ = env.step(np.array([[0.0, 14.0]]))
         rewards.append(rew[0])
-        new_goal.append(info["new_goal"][0])
         assert not term[0]
     assert (0, 1) in goals  # the OS drew a new goal and sailed on
-    assert sum(new_goal) == len(goals) and new_goal[int(np.argmax(rewards))]  # flagged on the arrival step only
     assert max(rewards) > 4000.0  # with the goal reward of its first arrival
     assert env.world.goals_reached[0, 1] >= 1
 

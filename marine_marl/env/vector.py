@@ -64,8 +64,7 @@ class OwnShipVecEnv:
                 "episode_length": np.where(ended, self._length, 0),
                 "success": np.where(ended, success.astype(float), nan),
                 "collision": np.where(ended, collided.astype(float), nan),
-                "goals_reached": np.where(ended, self._own(w.goals_reached), 0),
-                "new_goal": self._own(w.new_goal)}  # the own ship sails on for a new goal from this observation
+                "goals_reached": np.where(ended, self._own(w.goals_reached), 0)}
         self._return[ended] = 0.0
         self._length[ended] = 0
         return (self._own(res.obs).astype(np.float32), reward.astype(np.float32), terminated, truncated, res.reset,

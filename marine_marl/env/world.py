@@ -151,7 +151,6 @@ class World:
         self.needs_reset = np.zeros(B, bool)
         self.goal_steps = np.zeros((B, N), np.int64)  # m of Eq. 22: steps since the start or the last goal
         self.goals_reached = np.zeros((B, N), np.int64)
-        self.new_goal = np.zeros((B, N), bool)
         self.hold_heading = self.start_heading.copy()
         self.rng = [np.random.default_rng(s) for s in np.random.SeedSequence([self._seed, 1]).spawn(B)]
         self._restart(np.ones(B, bool))
@@ -273,10 +272,9 @@ class World:
         rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.d_goal, self.prev_d_goal, self.goal_steps,
                                   self.radar, self.domain, self.report.compliance, was_active, self.heading_error(),
                                   self.reward_cfg)
-        self.new_goal = np.zeros_like(reached)  # ships that reached a goal and sail on for a new one
         if self.goal_sampler is not None and reached.any():
             self._new_goals(reached)
-            self.new_goal, reached = reached, np.zeros_like(reached)
+            reached = np.zeros_like(reached)
         terminated = hit_ship | grounded | reached
         truncated = was_active & ~terminated & (self.steps[:, None] >= self.max_steps[:, None])
         self.collided = hit_ship | grounded

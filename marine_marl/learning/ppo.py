@@ -41,9 +41,6 @@ class PPOConfig:
     minibatches: int = 4  # each is a subset of environments x the whole rollout
     ent_coef: float = 0.0
     bound_coef: float = 0.0  # weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md)
-    # zero the recurrent state also where training waters draw a new goal, so that the state a passage starts from
-    # (the only one an evaluation episode knows) is trained on every goal, not once an episode (docs/model.md)
-    state_reset_at_new_goal: bool = False
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     norm_adv: bool = True  # advantages standardised per minibatch
@@ -283,8 +280,7 @@ class PPO:
                 self.rewards.observe(np.asarray(reward, np.float64), term | trunc, ~restarted)
                 self.episodes.add(info)
                 self.obs = torch.tensor(obs, dtype=torch.float32)
-                starts = restarted | (self.cfg.state_reset_at_new_goal & info.get("new_goal", False))
-                self.starts = torch.tensor(starts, dtype=torch.bool)  # zero the state before the next obs
+                self.starts = torch.tensor(restarted, dtype=torch.bool)  # zero the state before the next obs
             # Bootstrap on the next observation; the state is not advanced (the next rollout processes it again).
             ro.values[T] = self.net(self.obs[None], self.state, self.starts[None])[1][0]
         if self.cfg.norm_reward:
