@@ -140,23 +140,6 @@ def test_encounter_geometry(encounter):
                 assert ts.speed_kn <= 0.6 * 14.0 + 1e-9
 
 
-def test_meeting_offset_moves_the_ts_off_the_os_route():
-    def offsets(meeting_offset_nm):
-        cfg = GeneratorConfig(encounters={"overtaking": 1.0}, course_jitter_deg=0.0,
-                              meeting_offset_nm=meeting_offset_nm)
-        out = []
-        for seed in range(4):
-            sc = generate_scenario(seed, 3, "train", cfg)
-            route = shapely.LineString(os_route(sc))
-            out += [shapely.LineString([ts.start, ts.goal]).distance(route) for ts in sc.ships[1:]]
-        return np.array(out)
-
-    assert (offsets(0.0) < 1e-3).all()  # the overtaken TS sails along the OS's route
-    off = offsets(0.5)  # parallel to it, up to 0.5 nm to either side
-    assert (off <= 0.5 + 1e-3).all() and off.max() > 0.1
-    assert generate_scenario(3, 4, "eval", GeneratorConfig(meeting_offset_nm=0.0)) == generate_scenario(3, 4, "eval")
-
-
 def test_controller_mix_and_weather_switch():
     cfg = GeneratorConfig(ts_controllers={"constant": 1.0, "colregs": 1.0}, weather=True)
     ships = [s for seed in range(4) for s in generate_scenario(seed, 4, "train", cfg).ships[1:]]

@@ -136,8 +136,6 @@ class GeneratorConfig(_Config):
     encounters: dict[str, float] = Field({e: 1.0 for e in ENCOUNTERS}, description="Encounter mix: name -> weight.")
     encounter_along: Range = Field((0.3, 0.9), description="Where the TS meets the OS, as a fraction of the length of "
                                                            "the OS's route.")
-    meeting_offset_nm: float = Field(0.0, ge=0.0, description="A TS meets the OS up to this far to either side of "
-                                                              "the OS's route; 0: on it.")
     course_jitter_deg: float = Field(10.0, ge=0.0, description="Spread of head-on and overtaking courses.")
     crossing_angle_deg: Range = Field((45.0, 135.0), description="Course difference of crossing TSs.")
     overtaken_speed_ratio: float = Field(0.6, gt=0.0, lt=1.0, description="A TS the OS overtakes is at most this "
@@ -493,8 +491,6 @@ def _place_ts(rng, chart: Chart, route: np.ndarray, placed: list, cfg: Generator
         encounter = names[rng.choice(len(names), p=w / w.sum())]
         s = _uniform(rng, cfg.encounter_along) * total
         meet, os_course = _along(route, s)
-        if cfg.meeting_offset_nm > 0.0:  # drawn only when asked: the default waters stay those of every earlier run
-            meet = meet + _unit(os_course + math.pi / 2) * rng.uniform(-cfg.meeting_offset_nm, cfg.meeting_offset_nm)
         hi = cfg.ts_speed_kn[1]
         if encounter == "overtaking":  # the OS must be able to catch it
             hi = min(hi, cfg.overtaken_speed_ratio * cfg.os_speed_kn)
