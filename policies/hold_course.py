@@ -38,7 +38,7 @@ def hold_then_policy(policy_path, scenario_path) -> dict:
         action[0, own] = policy.act(w.observations()[0, own:own + 1])[0]
         entered |= bool(w.report.n_in_action_area[0, own])
         if not entered:
-            rudder = autopilot.rudder_deg(w.heading, w.heading + w.heading_error(), w.sog_kn, w.max_rudder_deg, w.dt_s)
+            rudder = autopilot.rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg, w.dt_s)
             action[0, own] = rudder[0, own], 14.0
         w.step(action, driven)
         judged = judged or Encounter(int(w.enc_state.encounter[0, own, ts]))

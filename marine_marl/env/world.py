@@ -248,7 +248,7 @@ class World:
                                                   2.0 * self.reward_cfg.d_collision_nm)
         assess_encounters(self.pos, self.vel_kn, self.heading, self.active, self.domain,
                           self.enc_state, cfg.encounter, cfg.action_area, out=self.report)
-        self.d_goal = np.hypot(self.goal[..., 0] - self.pos[..., 0], self.goal[..., 1] - self.pos[..., 1])
+        self._goal_geometry()
         # route following for scripted ships: pass a route point within the acceptance circle
         if self.route.shape[2] > 1:
             target = self.target
@@ -270,7 +270,7 @@ class World:
         grounded = was_active & (self.land_nm <= d_col) & ~hit_ship
         reached = was_active & (self.d_goal <= self.reward_cfg.d_goal_nm) & ~hit_ship & ~grounded
         rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.d_goal, self.prev_d_goal, self.goal_steps,
-                                  self.radar, self.domain, self.report.compliance, was_active, self.heading_error(),
+                                  self.radar, self.domain, self.report.compliance, was_active, self.heading_error,
                                   self.reward_cfg)
         if self.goal_sampler is not None and reached.any():
             self._new_goals(reached)
@@ -302,7 +302,7 @@ class World:
             self.hold_heading[b, i] = np.arctan2(*(goal - self.pos[b, i]))
         self.goal_steps[reached] = 0
         self.goals_reached += reached
-        self.d_goal = np.hypot(self.goal[..., 0] - self.pos[..., 0], self.goal[..., 1] - self.pos[..., 1])
+        self._goal_geometry()
 
     # --- what agents and controllers see ----------------------------------------------------------------------------
     def observations(self) -> np.ndarray:
@@ -311,15 +311,17 @@ class World:
         obs = np.empty((self.n_envs, self.n_ships, n + N_OS_STATE))
         obs[..., :n] = self.radar
         obs[..., n:n + 2] = self.command
-        obs[..., n + 2] = np.degrees(self.heading_error())
+        obs[..., n + 2] = np.degrees(self.heading_error)
         obs[..., n + 3] = np.minimum(self.d_goal, self.cfg.goal_distance_cap_nm)
         obs[..., n + 4] = self.collided
         return obs
 
-    def heading_error(self) -> np.ndarray:
-        """(B, N) rad: ψ_e of Eq. 16, the bearing of the goal minus the heading, + when the goal is to starboard."""
-        bearing = np.arctan2(self.goal[..., 0] - self.pos[..., 0], self.goal[..., 1] - self.pos[..., 1])
-        return wrap_pi(bearing - self.heading)
+    def _goal_geometry(self) -> None:
+        """Each ship's distance to its goal (nm) and heading error ψ_e (Eq. 16, rad: the goal's bearing minus the
+        heading, + when the goal is to starboard), (B, N): the observation's and the reward's, computed once."""
+        dx, dy = self.goal[..., 0] - self.pos[..., 0], self.goal[..., 1] - self.pos[..., 1]
+        self.d_goal = np.hypot(dx, dy)
+        self.heading_error = wrap_pi(np.arctan2(dx, dy) - self.heading)
 
     def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(low, high), each (n_lines + 5,), shared by every ship (the largest vessel's limits)."""
