@@ -11,6 +11,7 @@ from click.testing import CliRunner
 from pydantic import ValidationError
 
 from marine_marl.cli import main
+from marine_marl.env.training import TrainingWatersConfig, training_env
 from marine_marl.scenario import generate as gen
 from marine_marl.scenario import load_scenario
 from marine_marl.scenario.generate import (
@@ -21,6 +22,7 @@ from marine_marl.scenario.generate import (
     eval_set,
     generate_scenario,
     generate_waters,
+    meet_again,
     sample_goal,
     water_route,
     write_scenario,
@@ -226,3 +228,51 @@ def test_world_starts_without_collisions():
     for _ in range(10):  # 50 s, the OS holding its first leg
         world.step(actions, driven)
     assert (world.outcome == Outcome.RUNNING).all()
+
+
+def test_meet_again_puts_a_ts_on_a_collision_course_with_the_os(scenarios):
+    cfg = GeneratorConfig()
+    rng, met = np.random.default_rng(0), 0
+    for sc in scenarios:
+        chart, route = sc.chart(), os_route(sc)
+        pos, ahead = np.asarray(route[0]), float(np.hypot(*(route[1] - route[0])))  # down the route's first leg
+        course = math.atan2(*(route[1] - route[0]))
+        os_vel = 14.0 * np.array([math.sin(course), math.cos(course)])
+        if ahead < cfg.os_goal.min_nm:
+            assert meet_again(chart, rng, pos, course, ahead, [(pos, os_vel)], cfg) is None
+            continue
+        track = meet_again(chart, rng, pos, course, ahead, [(pos, os_vel)], cfg)
+        if track is None:
+            continue
+        start, goal, speed = track
+        assert chart.segment_clearance(start, goal) > cfg.ts_route_clearance_nm and 2.0 <= speed <= 10.0
+        t, miss = _straight_cpa(pos, os_vel, start, goal, speed)
+        assert t > 0 and miss < 1e-3 and 14.0 * t <= ahead + 1e-9  # they meet within the line ahead
+        met += 1
+    assert met >= 15, met
+
+
+def _straight_cpa(os_pos, os_vel, ts_start, ts_goal, ts_speed):
+    """Time (h) and distance (nm) of the closest approach of the OS and a TS that both sail straight: a meeting has a
+    distance of nil, up to the 1e-4 nm rounding of the TS's start."""
+    dp = ts_start - os_pos
+    dv = ts_speed * (ts_goal - ts_start) / np.hypot(*(ts_goal - ts_start)) - os_vel
+    t = -(dp @ dv) / (dv @ dv)
+    return t, float(np.hypot(*(dp + dv * t)))
+
+
+def test_training_waters_place_traffic_on_the_own_ships_present_course():
+    assert training_env(TrainingWatersConfig(n_envs=2, ts_counts=(2,)), seed=0).world.ts_placer is None
+    env = training_env(TrainingWatersConfig(n_envs=4, ts_counts=(2,), ts_arrival_s=5.0), seed=0)  # enter at once
+    env.reset(0)
+    w, met = env.world, 0
+    assert w.active.sum() == 4 + sum(w.active[b, 1] for b in range(4))  # entered on the first step or offstage
+    for b in range(w.n_envs):
+        track = w.ts_placer(b, 1, w)
+        if track is not None:
+            own = w.own[b]
+            os_vel = 14.0 * np.array([math.sin(w.heading[b, own]), math.cos(w.heading[b, own])])
+            t, miss = _straight_cpa(w.pos[b, own], os_vel, *track)
+            assert t > 0 and miss < 1e-3 and 14.0 * t <= w.d_goal[b, own]
+            met += 1
+    assert met >= 2, met

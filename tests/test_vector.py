@@ -6,6 +6,7 @@ import numpy as np
 
 from marine_marl.env.vector import OwnShipVecEnv
 from marine_marl.scenario import load_scenario, load_scenario_text
+from marine_marl.units import kn_to_ms
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -69,3 +70,38 @@ def test_real_scenario_runs_batched():
     for _ in range(50):
         obs, *_ = env.step(rng.uniform(env.act_low, env.act_high, (4, 2)))
     assert np.isfinite(obs).all()
+
+
+def test_traffic_enters_when_given_a_track_and_leaves_past_its_goal_or_its_encounter():
+    tracks = {5: ([2.0, 2.0], [2.0, 1.6], 6.0),  # south, its goal 0.4 nm on (within d_goal after 0.28 nm)
+              "next": ([3.0, -6.0], [3.0, -9.0], 6.0)}  # behind the OS, going away: its encounter is over at once
+    calls = []
+
+    def placer(b, i, w):  # the training waters draw the track from meet_again
+        calls.append((int(w.steps[b]), int(i)))
+        key = "next" if len(calls) > 6 else int(w.steps[b])
+        track = tracks.pop(key, None)
+        return None if track is None else (np.array(track[0]), np.array(track[1]), track[2])
+
+    text = SHORT.replace("max_steps: 40", "max_steps: 60").replace("[0, 0.5]", "[0, 9]")
+    env = OwnShipVecEnv([load_scenario_text(text)])
+    w = env.world
+    w.ts_placer = placer
+    env.reset(0)
+    assert not w.active[0, 0] and w.active[0, 1]  # the TS starts offstage
+    for _ in range(4):
+        env.step(np.array([[0.0, 14.0]]))
+    assert not w.active[0, 0] and [c for c, _ in calls] == [1, 2, 3, 4]  # asked every step, given nothing
+    env.step(np.array([[0.0, 14.0]]))
+    assert w.active[0, 0] and (w.pos[0, 0] == [2.0, 2.0]).all()  # entered on the track at step 5
+    assert w.heading[0, 0] == -np.pi and w.hold_heading[0, 0] == np.pi  # due south, compass rad
+    assert w.hold_speed_kn[0, 0] == 6.0 and w.state.u[0, 0] == kn_to_ms(6.0)
+    assert (w.goal[0, 0] == [2.0, 1.6]).all() and len(calls) == 5
+    while len(calls) == 5:  # 0.28 nm at 6 kn: 34 steps, then it leaves and is asked again at once
+        env.step(np.array([[0.0, 14.0]]))
+        assert w.steps[0] < 45
+    assert 38 <= w.steps[0] <= 40 and not w.active[0, 0]
+    env.step(np.array([[0.0, 14.0]]))
+    assert w.active[0, 0] and (w.pos[0, 0] == [3.0, -6.0]).all()
+    env.step(np.array([[0.0, 14.0]]))  # opening and outside the OS's action area: it leaves
+    assert not w.active[0, 0] and all(i == 0 for _, i in calls)  # and the OS is never placed

@@ -1,5 +1,7 @@
 """The training environment of §4.2 (Fig. 7): many generated restricted waters stepped together, the own ship
 learning, target ships scripted, a new random goal on each arrival, collisions ending the episode, 1000 steps.
+With ``ts_arrival_s`` the TSs are traffic that keeps coming all episode long instead of meeting the OS on its first
+route only (docs/model.md, "Traffic").
 
 Every environment of the batch holds its own waters (seed ``seed * n_envs + b`` of the "train" purpose, never the
 evaluation waters) and its own number of TSs, drawn from ``ts_counts``.
@@ -12,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.vector import OwnShipVecEnv
-from marine_marl.scenario.generate import GeneratorConfig, GoalConfig, generate_scenario, sample_goal
+from marine_marl.scenario.generate import GeneratorConfig, GoalConfig, generate_scenario, meet_again, sample_goal
 
 
 class TrainingWatersConfig(BaseModel):
@@ -23,6 +25,11 @@ class TrainingWatersConfig(BaseModel):
     goal: GoalConfig = Field(default_factory=GoalConfig, description="Scope of the new goals (§4.2).")
     generator: GeneratorConfig = Field(default_factory=GeneratorConfig)
     env: EnvConfig = Field(default_factory=EnvConfig)
+    ts_arrival_s: float | None = Field(None, gt=0.0, description="None: the TSs are the generator's, placed once "
+                                       "to meet the OS on its first route (§4.2). A time (s): the TSs are traffic "
+                                       "that comes and goes (``World.ts_placer``), each offstage TS entering after "
+                                       "this long on average, on a collision course with the OS's present motion "
+                                       "(``meet_again``), and leaving once its encounter is over.")
 
 
 def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
@@ -32,4 +39,20 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
     env = OwnShipVecEnv(scenarios, cfg.env, goal_sampler=None)
     charts, chart_id = env.world.charts, env.world.chart_id
     env.world.goal_sampler = lambda b, i, pos, g: sample_goal(charts[chart_id[b]], pos, g, cfg.goal)
+    if cfg.ts_arrival_s is not None:
+        enter_p = env.world.dt_s / cfg.ts_arrival_s  # per step: arrivals a Poisson process of mean ts_arrival_s
+
+        def placer(b, i, w):
+            if w.rng[b].random() >= enter_p:
+                return None
+            own = w.own[b]
+            return meet_again(charts[chart_id[b]], w.rng[b], w.pos[b, own], w.heading[b, own], w.d_goal[b, own],
+                              _traffic(w, b, i), cfg.generator)
+
+        env.world.ts_placer = placer
     return env
+
+
+def _traffic(w, b: int, i: int) -> list:
+    """The other active ships of env b but i: [(position nm, velocity nm/h)], for ``meet_again``."""
+    return [(w.pos[b, j], w.vel_kn[b, j]) for j in np.flatnonzero(w.active[b]) if j != i]

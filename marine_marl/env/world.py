@@ -23,7 +23,7 @@ from marine_marl.errors import InputError
 from marine_marl.geo.segment_index import SegmentGrid
 from marine_marl.rewards.terms import RewardTerms, compute_rewards
 from marine_marl.scenario import Scenario
-from marine_marl.sensing.encounter import EncounterReport, EncounterState, assess_encounters
+from marine_marl.sensing.encounter import Encounter, EncounterReport, EncounterState, assess_encounters
 from marine_marl.sensing.radar import cast_radar
 from marine_marl.sensing.ship_domain import domain_radii
 from marine_marl.units import KN, NM, kn_to_ms, ms_to_kn, wrap_pi
@@ -58,6 +58,11 @@ class World:
 
     ``goal_sampler(b, i, pos_nm, rng) -> (x, y)``, when given, turns arrival into a new goal instead of an ending (the
     training waters of §4.2): the ship collects the goal reward and sails on for the goal drawn for it.
+    ``ts_placer(b, i, world) -> (start, goal, speed_kn) | None``, when set, makes the TSs traffic that comes and goes
+    (the training waters' ``ts_arrival_s``): every TS starts offstage (inactive); each step, each offstage TS of an env
+    whose own ship sails asks for a track and enters on it (None: it stays offstage); a TS leaves once its encounter
+    with the own ship is over (past the CPA and outside the own ship's action area), at or past its goal, or when it
+    ends (land, another TS).
     """
 
     def __init__(self, scenarios: Sequence[Scenario], config: EnvConfig | None = None, goal_sampler=None):
@@ -119,7 +124,10 @@ class World:
                 self.controllers.append((make_controller(name, self.vessels), mask))
         self.external = self.real & (self.controller_of == "external")
         self.own = np.array([next(i for i, s in enumerate(sc.ships) if s.role == "own") for sc in self.scenarios])
+        self._is_own = np.zeros((B, N), bool)
+        self._is_own[np.arange(B), self.own] = True
         self.goal_sampler = goal_sampler
+        self.ts_placer = None
         self._scenario_goal, self._scenario_route = self.goal.copy(), self.route.copy()
         self._env_idx, self._ship_idx = np.indices((B, N))
         self._threads = B >= cfg.threads_min_envs
@@ -152,6 +160,7 @@ class World:
         self.goal_steps = np.zeros((B, N), np.int64)  # m of Eq. 22: steps since the start or the last goal
         self.goals_reached = np.zeros((B, N), np.int64)
         self.hold_heading = self.start_heading.copy()
+        self.hold_speed_kn = self.start_speed_kn.copy()
         self.rng = [np.random.default_rng(s) for s in np.random.SeedSequence([self._seed, 1]).spawn(B)]
         self._restart(np.ones(B, bool))
         self._sense()
@@ -166,7 +175,8 @@ class World:
         self.goals_reached[envs] = 0
         self.goal[envs], self.route[envs] = self._scenario_goal[envs], self._scenario_route[envs]
         self.hold_heading[envs] = self.start_heading[envs]
-        self.active[envs] = self.real[envs]
+        self.hold_speed_kn[envs] = self.start_speed_kn[envs]
+        self.active[envs] = self.real[envs] & (self._is_own[envs] | (self.ts_placer is None))  # traffic: offstage
         self.outcome[envs] = Outcome.RUNNING
         self.route_idx[envs] = 0
         self.leg_start[envs] = self.start[envs]
@@ -272,6 +282,10 @@ class World:
         rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.d_goal, self.prev_d_goal, self.goal_steps,
                                   self.radar, self.domain, self.report.compliance, was_active, self.heading_error,
                                   self.reward_cfg)
+        leaving = None
+        if self.ts_placer is not None:
+            leaving = was_active & ~self._is_own & ~hit_ship & ~grounded & (reached | self._traffic_done())
+            reached &= ~leaving
         if self.goal_sampler is not None and reached.any():
             self._new_goals(reached)
             reached = np.zeros_like(reached)
@@ -288,6 +302,9 @@ class World:
         if self.cfg.episode_end == "own":  # the episode is the own ship's: the others stop with it
             own_ended = ended[np.arange(self.n_envs), self.own]
             self.active[own_ended] = False
+        if leaving is not None:
+            self.active &= ~leaving
+            self._traffic_enters()
         self.prev_d_goal = self.d_goal.copy()
         return StepResult(obs, rewards, terminated, truncated, ended, restarted)
 
@@ -303,6 +320,42 @@ class World:
         self.goal_steps[reached] = 0
         self.goals_reached += reached
         self._goal_geometry()
+
+    def _traffic_done(self) -> np.ndarray:
+        """(B, N): the TSs whose encounter with the own ship is over (opening, outside its action area) or that are
+        past their goal (abaft the beam)."""
+        rows = np.arange(self.n_envs)
+        r = self.report
+        opening = (r.tcpa_s[rows, self.own] <= 0.0) & ~r.in_action_area[rows, self.own]
+        return opening | (np.abs(self.heading_error) > np.pi / 2)
+
+    def _traffic_enters(self) -> None:
+        """Each offstage TS of an env whose own ship sails enters on the track ``ts_placer`` draws for it, if any."""
+        offstage = self.real & ~self._is_own & ~self.active & self.active[np.arange(self.n_envs), self.own][:, None]
+        entered = False
+        for b, i in np.argwhere(offstage):
+            track = self.ts_placer(b, i, self)
+            if track is not None:
+                self._enter(b, i, *track)
+                entered = True
+        if entered:
+            self._goal_geometry()
+
+    def _enter(self, b: int, i: int, start, goal, speed_kn: float) -> None:
+        """TS i of env b enters at ``start`` (nm), heading for ``goal`` at ``speed_kn``, its encounters forgotten:
+        new traffic, not a manoeuvre."""
+        start, goal = np.asarray(start, np.float64), np.asarray(goal, np.float64)
+        psi = float(np.arctan2(*(goal - start)))
+        fresh = ShipState.create(1, 1, x=start[0] * NM, y=start[1] * NM, psi=psi, u=kn_to_ms(speed_kn))
+        self.state.data[b, i] = fresh.data[0, 0]
+        self.pos[b, i] = start
+        self.goal[b, i] = self.route[b, i] = goal
+        self.leg_start[b, i] = start
+        self.route_idx[b, i] = 0
+        self.hold_heading[b, i], self.hold_speed_kn[b, i] = psi, speed_kn
+        self.command[b, i] = 0.0, speed_kn
+        self.enc_state.encounter[b, i, :] = self.enc_state.encounter[b, :, i] = Encounter.NONE
+        self.active[b, i], self.outcome[b, i] = True, Outcome.RUNNING
 
     # --- what agents and controllers see ----------------------------------------------------------------------------
     def observations(self) -> np.ndarray:
@@ -351,7 +404,7 @@ class World:
     def view(self) -> ShipView:
         return ShipView(dt_s=self.dt_s, pos=self.pos, heading=self.heading, yaw_rate=self.state.r,
                         speed_kn=ms_to_kn(self.state.u), target=self.target, leg_start=self.leg_start,
-                        hold_heading=self.hold_heading, hold_speed_kn=self.start_speed_kn,
+                        hold_heading=self.hold_heading, hold_speed_kn=self.hold_speed_kn,
                         max_rudder_deg=self.max_rudder_deg, max_speed_kn=self.max_speed_kn, active=self.active,
                         radar_nm=self.radar, encounters=self.report, encounter=self.enc_state.encounter,
                         observation=self.observations() if self.learned.any() else None)

@@ -151,6 +151,8 @@ class GeneratorConfig(_Config):
     route_cell_nm: float = Field(0.05, gt=0.0, description="Grid cell of the OS's route search.")
     max_tries: int = Field(50, ge=1, description="OS placements before giving up.")
     ts_tries: int = Field(200, ge=1, description="Draws per TS before a new OS placement.")
+    traffic_tries: int = Field(10, ge=1, description="Draws per TS entering as traffic (``meet_again``); when all fail "
+                                                     "it stays offstage and tries again at its next arrival.")
 
     @field_validator("encounters")
     @classmethod
@@ -480,14 +482,14 @@ def _ts_course(rng, encounter: str, os_course: float, cfg: GeneratorConfig) -> f
     return os_course + delta
 
 
-def _place_ts(rng, chart: Chart, route: np.ndarray, placed: list, cfg: GeneratorConfig, d_sep: float):
-    """Draw a TS that meets the OS on its route: (start, goal, speed, encounter), or None after ``ts_tries``."""
+def _place_ts(rng, chart: Chart, route: np.ndarray, placed: list, cfg: GeneratorConfig, d_sep: float, tries: int):
+    """Draw a TS that meets the OS on its route: (start, goal, speed, encounter), or None after ``tries``."""
     lengths = np.hypot(*np.diff(route, axis=0).T)
     total = float(lengths.sum())
     names, w = list(cfg.encounters), np.array(list(cfg.encounters.values()), float)
     ps = np.array([p for p, _ in placed])
     vs = np.array([v for _, v in placed])
-    for _ in range(cfg.ts_tries):
+    for _ in range(tries):
         encounter = names[rng.choice(len(names), p=w / w.sum())]
         s = _uniform(rng, cfg.encounter_along) * total
         meet, os_course = _along(route, s)
@@ -546,8 +548,7 @@ def place_ships(chart: Chart, seed: int, n_ts: int, purpose: Purpose = "train", 
     if n_ts < 0:
         raise ValueError(f"n_ts must be >= 0, got {n_ts}")
     _, rng = _rngs(seed, purpose)
-    d_col = Scenario.model_fields["collision_distance_nm"].default
-    d_sep = cfg.start_separation * d_col
+    d_sep = _start_separation_nm(cfg)
     controllers, cw = list(cfg.ts_controllers), np.array(list(cfg.ts_controllers.values()), float)
     for _ in range(cfg.max_tries):
         placed_os = _os_placement(rng, chart, cfg)
@@ -560,7 +561,7 @@ def place_ships(chart: Chart, seed: int, n_ts: int, purpose: Purpose = "train", 
                       heading_deg=round(math.degrees(os_course) % 360.0, 2), controller=os_controller)]
         encounters = []
         for k in range(n_ts):
-            ts = _place_ts(rng, chart, route, placed, cfg, d_sep)
+            ts = _place_ts(rng, chart, route, placed, cfg, d_sep, cfg.ts_tries)
             if ts is None:
                 break
             ts_start, ts_goal, speed, encounter = ts
@@ -574,6 +575,25 @@ def place_ships(chart: Chart, seed: int, n_ts: int, purpose: Purpose = "train", 
         if len(ships) == n_ts + 1:
             return Placement(ships, encounters)
     raise GenerationError(f"could not place the OS and {n_ts} TSs in {chart.name} after {cfg.max_tries} tries")
+
+
+def meet_again(chart: Chart, rng, own_pos, own_course: float, ahead_nm: float, others: list,
+               cfg: GeneratorConfig | None = None):
+    """A new TS track (start, goal, speed_kn) on a collision course with the OS's present motion: it meets the OS on
+    the line ``ahead_nm`` long down its course ``own_course`` (rad) from ``own_pos``, drawn as ``place_ships`` draws
+    a TS on the route and clear of ``others``, [(position nm, velocity nm/h)]. None when ``ahead_nm`` is under
+    ``cfg.os_goal.min_nm`` or no track was found. The training waters' traffic that keeps coming
+    (``TrainingWatersConfig.ts_again``): met wherever the OS heads, so bearing away early does not avoid it."""
+    cfg = cfg or GeneratorConfig()
+    if ahead_nm < cfg.os_goal.min_nm or not others:
+        return None
+    route = np.array([own_pos, own_pos + _unit(own_course) * ahead_nm], np.float64)
+    ts = _place_ts(rng, chart, route, others, cfg, _start_separation_nm(cfg), cfg.traffic_tries)
+    return None if ts is None else ts[:3]
+
+
+def _start_separation_nm(cfg: GeneratorConfig) -> float:
+    return cfg.start_separation * Scenario.model_fields["collision_distance_nm"].default
 
 
 def generate_scenario(seed: int, n_ts: int, purpose: Purpose = "train",
