@@ -1,7 +1,7 @@
 """A probe of a policy's first turn: its held-out episodes (the first 100 evaluation waters with 2, 4 and 6 TSs, as
 ``marine-marl evaluate``) run twice, once as they are and once with the own ship's rudder held amidships for the
 first ``--steps`` decision steps (12: one minute), the policy fed every observation all along. If the policy's
-success depends on bearing away at the start, the second run shows it (docs/benchmarks.md, "The first turn").
+success depends on bearing away at the start, the second run shows it (docs/benchmarks.md, "The first turn pays").
 
     python policies/first_minute.py policies/ppo_gru.pt
 """

@@ -582,8 +582,8 @@ def meet_again(chart: Chart, rng, own_pos, own_course: float, ahead_nm: float, o
     """A new TS track (start, goal, speed_kn) on a collision course with the OS's present motion: it meets the OS on
     the line ``ahead_nm`` long down its course ``own_course`` (rad) from ``own_pos``, drawn as ``place_ships`` draws
     a TS on the route and clear of ``others``, [(position nm, velocity nm/h)]. None when ``ahead_nm`` is under
-    ``cfg.os_goal.min_nm`` or no track was found. The training waters' traffic that keeps coming
-    (``TrainingWatersConfig.ts_again``): met wherever the OS heads, so bearing away early does not avoid it."""
+    ``cfg.os_goal.min_nm`` or no track was found. The training waters' traffic (``TrainingWatersConfig.ts_arrival_s``):
+    met wherever the OS heads, so bearing away early does not avoid it."""
     cfg = cfg or GeneratorConfig()
     if ahead_nm < cfg.os_goal.min_nm or not others:
         return None
