@@ -14,12 +14,12 @@ from marine_marl.learning.ppo import PPO, ActorCritic, PPOConfig
 from marine_marl.learning.vec_env import PointGoalVecEnv
 
 
-def _trained(algo, env, **cfg):
+def _trained(algo, env):
     if algo == "ddpg":
         learner = DDPG(env, DDPGConfig(learning_starts=32, buffer_size=1000, batch_size=32, updates_per_iteration=4,
                                        hidden_sizes=(32, 32), threads=1), seed=0)
     else:
-        learner = PPO(env, PPOConfig(torso=algo.split("-")[1], n_steps=16, minibatches=2, threads=1, **cfg), seed=0)
+        learner = PPO(env, PPOConfig(torso=algo.split("-")[1], n_steps=16, minibatches=2, threads=1), seed=0)
     learner.start(0)
     for _ in range(3):
         learner.iterate()
@@ -50,10 +50,9 @@ def test_save_load_gives_identical_actions(tmp_path, algo):
         obs = env.step(a)[0]
 
 
-@pytest.mark.parametrize("burn_in", [0, 4])
-def test_policy_carries_and_resets_the_recurrent_state(burn_in):
+def test_policy_carries_and_resets_the_recurrent_state():
     env = PointGoalVecEnv(2)
-    policy = Policy(_trained("ppo-gru", env, burn_in=burn_in).net, Layout.of(env), "ppo-gru")
+    policy = Policy(_trained("ppo-gru", env).net, Layout.of(env), "ppo-gru")
     obs = env.reset(3)
     first = policy.act(obs)
     assert not np.array_equal(policy.act(obs), first)  # the state moved on

@@ -88,9 +88,9 @@ def _ppo(torso, n_envs=6, **cfg):
     return ppo
 
 
-@pytest.mark.parametrize("torso,burn_in", [("gru", 0), ("lstm", 0), ("mlp", 0), ("gru", 3), ("lstm", 3)])
-def test_replay_reproduces_rollout_logprobs(torso, burn_in):
-    ppo = _ppo(torso, burn_in=burn_in)
+@pytest.mark.parametrize("torso", ["gru", "lstm", "mlp"])
+def test_replay_reproduces_rollout_logprobs(torso):
+    ppo = _ppo(torso)
     ppo.iterate()  # the second rollout starts from a carried, non-zero state
     ro = ppo.collect()
     if torso != "mlp":
@@ -183,7 +183,7 @@ def test_a_mean_that_left_the_action_box_is_brought_back(bound_coef):
     for _ in range(10):
         ppo.iterate()
     obs = torch.as_tensor(env.reset(1))
-    mean = ppo.net.mean_action(obs, ppo.net.initial_state(len(obs)), torch.ones(len(obs), dtype=torch.bool))[0]
+    mean = ppo.net.mean_action(obs, ppo.net.initial_state(len(obs)))[0]
     if bound_coef:
         assert mean.max() < 1.3
     else:
@@ -202,23 +202,3 @@ def test_reward_scaler_tracks_the_std_of_the_discounted_return():
         ret[ended] = 0.0
         scaler.observe(reward, ended, valid)
     assert scaler.std == pytest.approx(np.std(seen), rel=1e-3)
-
-
-@pytest.mark.parametrize("torso", ["gru", "lstm"])
-def test_burn_in_starts_an_episode_from_the_torso_run_on_its_first_observation(torso):
-    ppo = _ppo(torso, burn_in=3)
-    ppo.iterate()
-    ro = ppo.collect()
-    b, s, e = _first_episode_inside(ro)
-    # by hand: from zeros, the core run three times on the first observation, then the episode from that state
-    core, x = ppo.net.torso.core, ppo.net.norm(ro.obs[s:e, [b]])
-    h = torch.zeros(1, ppo.net.torso.state_size)
-    h = h if torso == "gru" else h.chunk(2, -1)
-    with torch.no_grad():
-        for _ in range(3):
-            h = core(x[0], h)
-        burnt = h if torso == "gru" else torch.cat(h, -1)
-        _, value, _ = ppo.net(ro.obs[s:e, [b]], burnt, torch.zeros(e - s, 1, dtype=torch.bool))
-        _, zero_start, _ = ppo.net(ro.obs[s:e, [b]], ppo.net.initial_state(1), torch.zeros(e - s, 1, dtype=torch.bool))
-    torch.testing.assert_close(value[:, 0], ro.values[s:e, b], rtol=0, atol=1e-6)
-    assert not torch.allclose(zero_start[:, 0], ro.values[s:e, b])  # not the zero state's

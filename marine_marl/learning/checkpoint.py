@@ -135,14 +135,14 @@ def load_weights(net: torch.nn.Module, weights: dict, file) -> None:
 
 class Policy:
     """Deterministic actions (the Gaussian's mean; DDPG's actor) for a batch of observations (B, obs_dim), in the
-    env's action box. A recurrent state is carried across calls; ``reset(mask)`` starts episodes afresh there with
-    the next observation, as training does. A batch of a new size starts every episode afresh."""
+    env's action box. A recurrent state is carried across calls; ``reset(mask)`` forgets it where episodes start.
+    A batch of a new size starts from a fresh state."""
 
     def __init__(self, net: torch.nn.Module, layout: Layout, algo: str):
         self.net, self.layout, self.algo = net.eval(), layout, algo
         self.act_low = np.asarray(layout.act_low, np.float32)
         self.act_high = np.asarray(layout.act_high, np.float32)
-        self.state = self.starts = None
+        self.state = None
 
     @classmethod
     def load(cls, path, expect: Layout | None = None) -> Policy:
@@ -152,9 +152,12 @@ class Policy:
         return cls(net, ck["layout"], ck["algo"])
 
     def reset(self, mask=None) -> None:
-        """Episode starts where ``mask`` (B,) is True (all when None): the next observation is an episode's first."""
-        if self.starts is not None:
-            self.starts[torch.as_tensor(True if mask is None else np.asarray(mask, bool))] = True
+        """Episode starts: zero the carried state of the environments where ``mask`` (B,) is True; all when None."""
+        if self.state is not None:
+            if mask is None:
+                self.state.zero_()
+            else:
+                self.state[torch.as_tensor(np.asarray(mask, bool))] = 0.0
 
     def act(self, obs) -> np.ndarray:
         return unit_to_box(self.mean(obs), self.act_low, self.act_high)
@@ -166,8 +169,6 @@ class Policy:
             raise InputError(f"policy takes observations of shape (B, {self.layout.obs_dim}), got {tuple(obs.shape)}")
         if self.state is None or len(self.state) != len(obs):
             self.state = self.net.initial_state(len(obs))
-            self.starts = torch.ones(len(obs), dtype=torch.bool)
         with torch.no_grad():
-            u, self.state = self.net.mean_action(obs, self.state, self.starts)
-        self.starts = torch.zeros_like(self.starts)
+            u, self.state = self.net.mean_action(obs, self.state)
         return u.numpy()

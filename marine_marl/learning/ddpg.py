@@ -50,7 +50,7 @@ class Actor(nn.Module):
     def initial_state(self, n: int):
         return torch.zeros(n, 0)
 
-    def mean_action(self, obs, state, starts):
+    def mean_action(self, obs, state):
         return self(obs), state
 
 

@@ -29,7 +29,6 @@ class PPOConfig:
     hidden: int = 128  # torso width: GRU units (Table 2); the same for the MLP and LSTM torsos
     head_sizes: tuple[int, ...] = (64, 64)  # hidden layers of the actor and of the critic MLP heads (Fig. 6)
     near_field_nm: float | None = 0.5  # radar lengths also enter as exp(-d / this) (ObsNorm); None: linear only
-    burn_in: int = 0  # recurrent state at an episode start: the torso run this often on its first obs; 0: zeros
     init_log_std: float = -1.0  # state-independent log std in the [-1, 1] action space: 0.37, i.e. 9 deg of rudder
     gamma: float = 0.96  # discount (Table 2)
     gae_lambda: float = 0.99  # GAE lambda (Table 2, Eq. 6)
@@ -94,14 +93,12 @@ class Torso(nn.Module):
     """(T, B, n_in) -> features (T, B, hidden), and the state (B, state_size) after the last step.
 
     Before each step the state of the environments flagged in ``starts`` (T, B) is zeroed: they begin an episode.
-    With ``burn_in`` the torso then runs that many times on the episode's first observation before the step, so
-    that the first action comes from a state like those the policy runs into, not from zeros (docs/model.md,
-    "Burn-in"). The LSTM's state is [h, c] side by side; the MLP's is empty.
+    The LSTM's state is [h, c] side by side; the MLP's is empty.
     """
 
-    def __init__(self, kind: str, n_in: int, hidden: int, burn_in: int = 0):
+    def __init__(self, kind: str, n_in: int, hidden: int):
         super().__init__()
-        self.kind, self.burn_in = kind, burn_in
+        self.kind = kind
         if kind == "mlp":
             self.core, self.state_size = nn.Sequential(nn.Linear(n_in, hidden), nn.Tanh()), 0
         elif kind == "gru":
@@ -117,21 +114,9 @@ class Torso(nn.Module):
         out = []
         for t in range(x.shape[0]):
             hx = hx * keep[t] if self.kind == "gru" else (hx[0] * keep[t], hx[1] * keep[t])
-            if self.burn_in and starts[t].any():
-                hx = self._burned_in(x[t], hx, starts[t])
             hx = self.core(x[t], hx)
             out.append(hx if self.kind == "gru" else hx[0])
         return torch.stack(out), hx if self.kind == "gru" else torch.cat(hx, -1)
-
-    def _burned_in(self, x, hx, rows):
-        """``hx`` with the rows flagged in ``rows`` (zeroed) replaced by the core run ``burn_in`` times on ``x``."""
-        idx = rows.nonzero().squeeze(-1)
-        h = hx[idx] if self.kind == "gru" else (hx[0][idx], hx[1][idx])
-        for _ in range(self.burn_in):
-            h = self.core(x[idx], h)
-        if self.kind == "gru":
-            return hx.index_put((idx,), h)
-        return hx[0].index_put((idx,), h[0]), hx[1].index_put((idx,), h[1])
 
 
 class ActorCritic(nn.Module):
@@ -140,7 +125,7 @@ class ActorCritic(nn.Module):
     def __init__(self, obs_low, obs_high, act_dim: int, cfg: PPOConfig, n_radar: int = 0):
         super().__init__()
         self.norm = ObsNorm(obs_low, obs_high, n_radar, cfg.near_field_nm)
-        self.torso = Torso(cfg.torso, self.norm.out_dim, cfg.hidden, cfg.burn_in)
+        self.torso = Torso(cfg.torso, self.norm.out_dim, cfg.hidden)
         self.actor = mlp([cfg.hidden, *cfg.head_sizes, act_dim], out_gain=0.01)  # initial mean ~ mid-box
         self.critic = mlp([cfg.hidden, *cfg.head_sizes, 1], out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(cfg.init_log_std)))
@@ -153,9 +138,9 @@ class ActorCritic(nn.Module):
         features, state = self.torso(self.norm(obs), state, starts)
         return self.actor(features), self.critic(features).squeeze(-1), state
 
-    def mean_action(self, obs, state, starts):
-        """One step for a batch (B, obs_dim), ``starts`` (B,) flagging episode starts: mean, state."""
-        mean, _, state = self(obs[None], state, starts[None])
+    def mean_action(self, obs, state):
+        """One step for a batch (B, obs_dim), no episode starts (the caller zeroes those states): mean, state."""
+        mean, _, state = self(obs[None], state, torch.zeros(1, len(obs), dtype=torch.bool))
         return mean[0], state
 
 

@@ -17,7 +17,7 @@ from marine_marl.learning.ppo import PPO, PPOConfig
 from marine_marl.learning.vec_env import VecEnv
 
 # learner settings a resumed leg may change; the rest are fixed
-LEG_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma", "burn_in")
+LEG_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma")
 
 
 def make_config(algo: str, overrides: dict | None) -> PPOConfig | DDPGConfig:
