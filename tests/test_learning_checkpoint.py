@@ -122,3 +122,13 @@ def test_save_is_atomic(tmp_path):
         save_checkpoint(path, "ppo-mlp", {"bad": lambda: 0}, Layout.of(env), {}, None)
     assert path.read_bytes() == before  # the old checkpoint survives a failed save
     assert [p.name for p in tmp_path.iterdir()] == ["checkpoint.pt"]  # and no temporary file is left
+
+
+def test_a_config_setting_this_version_does_not_know_is_a_clear_error(tmp_path):
+    env = PointGoalVecEnv(2)
+    learner = _trained("ppo-gru", env)
+    path = tmp_path / "newer.pt"
+    save_checkpoint(path, "ppo-gru", {**asdict(learner.cfg), "burn_in": 8}, Layout.of(env), learner.net.state_dict())
+    with pytest.raises(InputError) as e:
+        Policy.load(path, expect=Layout.of(env))
+    assert e.value.file == str(path) and e.value.key == "config.burn_in" and "another version" in e.value.problem

@@ -110,3 +110,8 @@ def test_bad_settings_are_reported(tmp_path):
     with pytest.raises(InputError, match="these settings differ: epochs"):
         train("ppo-mlp", _env, steps=64, out_dir=tmp_path, config={**TINY, "epochs": 3}, resume=True,
               progress=False)
+    saved = torch.load(tmp_path / "checkpoint.pt", weights_only=False)  # as written by another version
+    torch.save({**saved, "config": {**saved["config"], "burn_in": 8}}, tmp_path / "checkpoint.pt")
+    with pytest.raises(InputError, match="unknown ppo-mlp setting 'burn_in'") as e:
+        train("ppo-mlp", _env, steps=64, out_dir=tmp_path, config=TINY, resume=True, progress=False)
+    assert e.value.file == str(tmp_path / "checkpoint.pt") and e.value.key == "config.burn_in"

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -111,15 +111,20 @@ def check_layout(saved: Layout, env: Layout, file: str | None = None) -> None:
              f"(layout {env.name!r})", "act_bounds")
 
 
-def build_net(algo: str, config: dict, layout: Layout) -> torch.nn.Module:
-    """The acting network of ``algo`` for ``layout``, untrained."""
-    if algo == "ddpg":
-        from marine_marl.learning.ddpg import Actor, DDPGConfig
-
-        return Actor(layout.obs_low, layout.obs_high, layout.act_dim, DDPGConfig(**config), radar_dims(layout.name))
+def build_net(algo: str, config: dict, layout: Layout, file=None) -> torch.nn.Module:
+    """The acting network of ``algo`` for ``layout``, untrained; InputError for a config setting this version does
+    not know (a checkpoint written by another version)."""
+    from marine_marl.learning.ddpg import Actor, DDPGConfig
     from marine_marl.learning.ppo import ActorCritic, PPOConfig
 
-    return ActorCritic(layout.obs_low, layout.obs_high, layout.act_dim, PPOConfig(**config), radar_dims(layout.name))
+    cls = DDPGConfig if algo == "ddpg" else PPOConfig
+    unknown = sorted(set(config) - {f.name for f in fields(cls)})
+    if unknown:
+        raise InputError(f"the checkpoint's config has the setting {unknown[0]!r}, which this version of marine-marl "
+                         f"does not know (written by another version? retrain it)", file=str(file), key="config."
+                         + unknown[0])
+    net = Actor if algo == "ddpg" else ActorCritic
+    return net(layout.obs_low, layout.obs_high, layout.act_dim, cls(**config), radar_dims(layout.name))
 
 
 def load_weights(net: torch.nn.Module, weights: dict, file) -> None:
@@ -147,7 +152,7 @@ class Policy:
     @classmethod
     def load(cls, path, expect: Layout | None = None) -> Policy:
         ck = load_checkpoint(path, expect)
-        net = build_net(ck["algo"], ck["config"], ck["layout"])
+        net = build_net(ck["algo"], ck["config"], ck["layout"], path)
         load_weights(net, ck["weights"], path)
         return cls(net, ck["layout"], ck["algo"])
 

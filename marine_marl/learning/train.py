@@ -61,7 +61,10 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
         if saved["algo"] != algo:
             raise InputError(f"checkpoint was trained with {saved['algo']}, not {algo}", file=str(ckpt_path),
                              key="algo")
-        cfg_saved = make_config(algo, saved["config"])
+        try:
+            cfg_saved = make_config(algo, saved["config"])
+        except InputError as e:  # a setting of another version of marine-marl
+            raise InputError(e.problem, file=str(ckpt_path), key=f"config.{e.key}") from None
         differ = [k for k in (config or {}) if getattr(cfg, k) != getattr(cfg_saved, k) and k not in LEG_SETTINGS]
         if differ:
             raise InputError(f"resuming keeps the checkpoint's config; these settings differ: {', '.join(differ)}",
