@@ -111,20 +111,46 @@ def check_layout(saved: Layout, env: Layout, file: str | None = None) -> None:
              f"(layout {env.name!r})", "act_bounds")
 
 
-def build_net(algo: str, config: dict, layout: Layout, file=None) -> torch.nn.Module:
-    """The acting network of ``algo`` for ``layout``, untrained; InputError for a config setting this version does
-    not know (a checkpoint written by another version)."""
-    from marine_marl.learning.ddpg import Actor, DDPGConfig
-    from marine_marl.learning.ppo import ActorCritic, PPOConfig
+def make_config(algo: str, overrides: dict | None):
+    """The algorithm's config (``PPOConfig`` or ``DDPGConfig``) with ``overrides``; InputError naming an unknown key
+    or a torso the name contradicts."""
+    from marine_marl.learning.ddpg import DDPGConfig
+    from marine_marl.learning.ppo import PPOConfig
 
+    if algo not in ALGOS:
+        raise InputError(f"unknown algorithm {algo!r}; use one of {', '.join(ALGOS)}", key="algo")
     cls = DDPGConfig if algo == "ddpg" else PPOConfig
-    unknown = sorted(set(config) - {f.name for f in fields(cls)})
-    if unknown:
-        raise InputError(f"the checkpoint's config has the setting {unknown[0]!r}, which this version of marine-marl "
-                         f"does not know (written by another version? retrain it)", file=str(file), key="config."
-                         + unknown[0])
-    net = Actor if algo == "ddpg" else ActorCritic
-    return net(layout.obs_low, layout.obs_high, layout.act_dim, cls(**config), radar_dims(layout.name))
+    known = [f.name for f in fields(cls)]
+    overrides = {k: tuple(v) if isinstance(v, list) else v for k, v in (overrides or {}).items()}
+    for key in overrides:
+        if key not in known:
+            raise InputError(f"unknown {algo} setting {key!r}; known: {', '.join(known)}", key=key)
+    if algo in PPO_ALGOS:
+        torso = overrides.setdefault("torso", PPO_ALGOS[algo])
+        if torso != PPO_ALGOS[algo]:
+            raise InputError(f"{algo} has a {PPO_ALGOS[algo]} torso, not {torso!r}", key="torso")
+    return cls(**overrides)
+
+
+def saved_config(ck: dict, file):
+    """The config a loaded checkpoint was trained with; InputError naming ``file`` and ``config.<setting>`` for a
+    setting this version does not know (a checkpoint written by another version)."""
+    try:
+        return make_config(ck["algo"], ck["config"])
+    except InputError as e:
+        raise InputError(f"{e.problem} (written by another version of marine-marl? retrain it)", file=str(file),
+                         key=f"config.{e.key}") from None
+
+
+def build_net(algo: str, cfg, layout: Layout) -> torch.nn.Module:
+    """The acting network of ``algo`` for ``layout`` and its config ``cfg``, untrained."""
+    if algo == "ddpg":
+        from marine_marl.learning.ddpg import Actor
+
+        return Actor(layout.obs_low, layout.obs_high, layout.act_dim, cfg, radar_dims(layout.name))
+    from marine_marl.learning.ppo import ActorCritic
+
+    return ActorCritic(layout.obs_low, layout.obs_high, layout.act_dim, cfg, radar_dims(layout.name))
 
 
 def load_weights(net: torch.nn.Module, weights: dict, file) -> None:
@@ -152,7 +178,7 @@ class Policy:
     @classmethod
     def load(cls, path, expect: Layout | None = None) -> Policy:
         ck = load_checkpoint(path, expect)
-        net = build_net(ck["algo"], ck["config"], ck["layout"], path)
+        net = build_net(ck["algo"], saved_config(ck, path), ck["layout"])
         load_weights(net, ck["weights"], path)
         return cls(net, ck["layout"], ck["algo"])
 

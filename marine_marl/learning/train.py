@@ -7,34 +7,24 @@ import csv
 import math
 import time
 from collections.abc import Callable
-from dataclasses import asdict, fields, replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from marine_marl.errors import InputError
-from marine_marl.learning.checkpoint import ALGOS, PPO_ALGOS, Layout, load_checkpoint, load_weights, save_checkpoint
-from marine_marl.learning.ddpg import DDPG, DDPGConfig
-from marine_marl.learning.ppo import PPO, PPOConfig
+from marine_marl.learning.checkpoint import (
+    Layout,
+    load_checkpoint,
+    load_weights,
+    make_config,
+    save_checkpoint,
+    saved_config,
+)
+from marine_marl.learning.ddpg import DDPG
+from marine_marl.learning.ppo import PPO
 from marine_marl.learning.vec_env import VecEnv
 
 # learner settings a resumed leg may change; the rest are fixed
 LEG_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma")
-
-
-def make_config(algo: str, overrides: dict | None) -> PPOConfig | DDPGConfig:
-    """The algorithm's config with ``overrides``; InputError naming an unknown key or a torso the name contradicts."""
-    if algo not in ALGOS:
-        raise InputError(f"unknown algorithm {algo!r}; use one of {', '.join(ALGOS)}", key="algo")
-    cls = DDPGConfig if algo == "ddpg" else PPOConfig
-    known = [f.name for f in fields(cls)]
-    overrides = {k: tuple(v) if isinstance(v, list) else v for k, v in (overrides or {}).items()}
-    for key in overrides:
-        if key not in known:
-            raise InputError(f"unknown {algo} setting {key!r}; known: {', '.join(known)}", key=key)
-    if algo in PPO_ALGOS:
-        torso = overrides.setdefault("torso", PPO_ALGOS[algo])
-        if torso != PPO_ALGOS[algo]:
-            raise InputError(f"{algo} has a {PPO_ALGOS[algo]} torso, not {torso!r}", key="torso")
-    return cls(**overrides)
 
 
 def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, out_dir="runs/train",
@@ -61,10 +51,7 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
         if saved["algo"] != algo:
             raise InputError(f"checkpoint was trained with {saved['algo']}, not {algo}", file=str(ckpt_path),
                              key="algo")
-        try:
-            cfg_saved = make_config(algo, saved["config"])
-        except InputError as e:  # a setting of another version of marine-marl
-            raise InputError(e.problem, file=str(ckpt_path), key=f"config.{e.key}") from None
+        cfg_saved = saved_config(saved, ckpt_path)
         differ = [k for k in (config or {}) if getattr(cfg, k) != getattr(cfg_saved, k) and k not in LEG_SETTINGS]
         if differ:
             raise InputError(f"resuming keeps the checkpoint's config; these settings differ: {', '.join(differ)}",
