@@ -50,9 +50,13 @@ def test_save_load_gives_identical_actions(tmp_path, algo):
         obs = env.step(a)[0]
 
 
-def test_policy_carries_and_resets_the_recurrent_state():
+@pytest.mark.parametrize("learnt", [False, True])
+def test_policy_carries_and_resets_the_recurrent_state(learnt):
     env = PointGoalVecEnv(2)
-    policy = Policy(_trained("ppo-gru", env).net, Layout.of(env), "ppo-gru")
+    net = _trained("ppo-gru", env).net
+    if learnt:  # reset() restores the learnt initial state, not zeros
+        net.initial = torch.nn.Parameter(torch.linspace(-0.5, 0.5, net.torso.state_size))
+    policy = Policy(net, Layout.of(env), "ppo-gru")
     obs = env.reset(3)
     first = policy.act(obs)
     assert not np.array_equal(policy.act(obs), first)  # the state moved on

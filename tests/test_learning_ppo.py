@@ -88,9 +88,10 @@ def _ppo(torso, n_envs=6, **cfg):
     return ppo
 
 
-@pytest.mark.parametrize("torso", ["gru", "lstm", "mlp"])
-def test_replay_reproduces_rollout_logprobs(torso):
-    ppo = _ppo(torso)
+@pytest.mark.parametrize("torso,learnt", [("gru", False), ("lstm", False), ("mlp", False), ("gru", True),
+                                           ("lstm", True)])
+def test_replay_reproduces_rollout_logprobs(torso, learnt):
+    ppo = _ppo(torso, learn_initial_state=learnt)
     ppo.iterate()  # the second rollout starts from a carried, non-zero state
     ro = ppo.collect()
     if torso != "mlp":
@@ -114,20 +115,21 @@ def _first_episode_inside(ro):
     raise AssertionError("no episode starts inside the rollout")
 
 
-@pytest.mark.parametrize("torso", ["gru", "lstm"])
-def test_state_resets_at_episode_starts_in_rollout(torso):
-    ppo = _ppo(torso)
+@pytest.mark.parametrize("torso,learnt", [("gru", False), ("lstm", False), ("gru", True)])
+def test_state_resets_at_episode_starts_in_rollout(torso, learnt):
+    ppo = _ppo(torso, learn_initial_state=learnt)
     ppo.iterate()
     ro = ppo.collect()
     b, s, e = _first_episode_inside(ro)
-    # The rollout's values from the episode's first observation on are those of a fresh zero state.
+    # The rollout's values from the episode's first observation on are those of a fresh initial state (zero, or
+    # the learnt one).
     _, value, _ = ppo.net(ro.obs[s:e, [b]], ppo.net.initial_state(1), torch.zeros(e - s, 1, dtype=torch.bool))
     torch.testing.assert_close(value[:, 0], ro.values[s:e, b], rtol=0, atol=1e-6)
 
 
-@pytest.mark.parametrize("torso", ["gru", "lstm"])
-def test_state_resets_at_episode_starts_in_replay(torso):
-    ppo = _ppo(torso)
+@pytest.mark.parametrize("torso,learnt", [("gru", False), ("lstm", False), ("gru", True)])
+def test_state_resets_at_episode_starts_in_replay(torso, learnt):
+    ppo = _ppo(torso, learn_initial_state=learnt)
     ppo.iterate()
     ro = ppo.collect()
     b, s, _ = _first_episode_inside(ro)
@@ -135,7 +137,19 @@ def test_state_resets_at_episode_starts_in_replay(torso):
     logp, _, _ = ppo.evaluate(ro, torch.tensor([b]))
     logp_other, _, _ = ppo.evaluate(other, torch.tensor([b]))
     assert not torch.allclose(logp[:s], logp_other[:s])  # before the episode start the state matters
-    torch.testing.assert_close(logp[s:], logp_other[s:], rtol=0, atol=0)  # from it on it was zeroed
+    torch.testing.assert_close(logp[s:], logp_other[s:], rtol=0, atol=0)  # from it on it was reset
+
+
+@pytest.mark.parametrize("torso", ["gru", "lstm"])
+def test_the_initial_state_is_zero_unless_learnt_and_then_it_learns(torso):
+    fixed, learnt = _ppo(torso), _ppo(torso, learn_initial_state=True)
+    assert "initial" not in fixed.net.state_dict() and not fixed.net.initial_state(2).any()
+    before = learnt.net.initial_state(2)
+    assert not before.any() and before.shape == (2, learnt.net.torso.state_size)
+    learnt.iterate()  # the episodes that started in the rollout pass their gradient to it
+    after = learnt.net.initial_state(2)
+    assert after.abs().min() > 0 and torch.equal(after[0], after[1])
+    assert torch.equal(learnt.net.state_dict()["initial"], after[0])
 
 
 def test_bad_config_is_reported():

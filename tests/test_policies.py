@@ -43,3 +43,48 @@ def test_speed_mean_script_reads_the_mean_that_drives_the_own_ship():
     # inside the action area the commanded speed is the mean mapped onto 0-20 kn (outside it is the free 14 kn)
     commanded = ep.command[1:len(means) + 1, 0, 1]  # record k + 1 holds the command of step k
     np.testing.assert_allclose(commanded[inside], np.clip((means[inside] + 1.0) * 10.0, 0.0, 20.0), atol=1e-4)
+
+
+def test_add_initial_state_starts_from_the_cruising_state_and_keeps_the_optimizer_in_step(tmp_path):
+    import importlib.util
+
+    import torch
+
+    from marine_marl.env.config import EnvConfig
+    from marine_marl.evaluation.runner import with_controllers
+    from marine_marl.learning.checkpoint import build_net, load_checkpoint, saved_config
+
+    spec = importlib.util.spec_from_file_location("add_initial_state", ROOT / "policies/add_initial_state.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    src, dst = ROOT / "policies/ppo_gru.pt", tmp_path / "checkpoint.pt"
+    scenario = ROOT / "scenarios/table3_head_on.yaml"
+    script.add_initial_state(src, dst, scenario, steps=5)
+    # the original policy carried through 5 steps of the own ship alone, then its 6th action...
+    carried = Policy.load(src)
+    alone = load_scenario(scenario)
+    alone = alone.model_copy(update={"ships": [s for s in alone.ships if s.role == "own"]})
+    w = World([with_controllers(alone, {"os": "external"})], EnvConfig())
+    w.reset(0)
+    for _ in range(5):
+        w.step(carried.act(w.observations()[0])[None], np.ones((1, 1), bool))
+    obs = w.observations()[0]
+    # ...is the new policy's first action from a fresh episode start
+    fresh = Policy.load(dst)
+    np.testing.assert_array_equal(fresh.act(obs), carried.act(obs))
+    assert not np.array_equal(Policy.load(src).act(obs), fresh.act(obs))  # zeros would act otherwise
+    # Adam's moments follow their parameters, and the learner steps with them
+    ck_src, ck_dst = load_checkpoint(src), load_checkpoint(dst)
+    assert ck_dst["config"]["learn_initial_state"] is True
+    net = build_net("ppo-gru", saved_config(ck_dst, dst), ck_dst["layout"])
+    net.load_state_dict(ck_dst["weights"])
+    names = [n for n, _ in net.named_parameters()]
+    old = [n for n, _ in build_net("ppo-gru", saved_config(ck_src, src), ck_src["layout"]).named_parameters()]
+    for i, name in enumerate(old):
+        torch.testing.assert_close(ck_dst["train_state"]["optimizer"]["state"][names.index(name)]["exp_avg"],
+                                   ck_src["train_state"]["optimizer"]["state"][i]["exp_avg"], rtol=0, atol=0)
+    adam = torch.optim.Adam(net.parameters())
+    adam.load_state_dict(ck_dst["train_state"]["optimizer"])
+    for p in net.parameters():
+        p.grad = torch.ones_like(p)
+    adam.step()  # a moment of the wrong shape would raise here

@@ -183,12 +183,11 @@ class Policy:
         return cls(net, ck["layout"], ck["algo"])
 
     def reset(self, mask=None) -> None:
-        """Episode starts: zero the carried state of the environments where ``mask`` (B,) is True; all when None."""
+        """Episode starts: the carried state of the environments where ``mask`` (B,) is True (all when None) becomes
+        the network's initial state."""
         if self.state is not None:
-            if mask is None:
-                self.state.zero_()
-            else:
-                self.state[torch.as_tensor(np.asarray(mask, bool))] = 0.0
+            rows = slice(None) if mask is None else torch.as_tensor(np.asarray(mask, bool))
+            self.state[rows] = self.net.initial_state(1)
 
     def act(self, obs) -> np.ndarray:
         return unit_to_box(self.mean(obs), self.act_low, self.act_high)

@@ -39,6 +39,8 @@ class PPOConfig:
     n_steps: int = 128  # rollout length per environment: 256 envs x 128 = 32,768 samples per iteration
     epochs: int = 3  # with 4 minibatches: 12 steps of 8,192 samples, about 0.9 s on 2 cores (docs)
     minibatches: int = 4  # each is a subset of environments x the whole rollout
+    # the recurrent state an episode starts from is a learnt vector, not zeros (docs/model.md, "Learnt initial state")
+    learn_initial_state: bool = False
     ent_coef: float = 0.0
     bound_coef: float = 0.0  # weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md)
     vf_coef: float = 0.5
@@ -92,13 +94,13 @@ class ObsNorm(nn.Module):
 class Torso(nn.Module):
     """(T, B, n_in) -> features (T, B, hidden), and the state (B, state_size) after the last step.
 
-    Before each step the state of the environments flagged in ``starts`` (T, B) is zeroed: they begin an episode.
-    The LSTM's state is [h, c] side by side; the MLP's is empty.
+    Before each step the state of the environments flagged in ``starts`` (T, B) is replaced by ``initial``
+    (state_size,): they begin an episode. The LSTM's state is [h, c] side by side; the MLP's is empty.
     """
 
     def __init__(self, kind: str, n_in: int, hidden: int):
         super().__init__()
-        self.kind = kind
+        self.kind, self.hidden = kind, hidden
         if kind == "mlp":
             self.core, self.state_size = nn.Sequential(nn.Linear(n_in, hidden), nn.Tanh()), 0
         elif kind == "gru":
@@ -106,17 +108,19 @@ class Torso(nn.Module):
         else:
             self.core, self.state_size = nn.LSTMCell(n_in, hidden), 2 * hidden
 
-    def forward(self, x, state, starts):
+    def forward(self, x, state, starts, initial):
         if self.kind == "mlp":
             return self.core(x), state
-        keep = (~starts).to(x.dtype).unsqueeze(-1)
-        hx = state if self.kind == "gru" else state.chunk(2, -1)  # LSTMCell wants (h, c)
+        start = starts.unsqueeze(-1)
         out = []
         for t in range(x.shape[0]):
-            hx = hx * keep[t] if self.kind == "gru" else (hx[0] * keep[t], hx[1] * keep[t])
-            hx = self.core(x[t], hx)
-            out.append(hx if self.kind == "gru" else hx[0])
-        return torch.stack(out), hx if self.kind == "gru" else torch.cat(hx, -1)
+            state = torch.where(start[t], initial, state)
+            if self.kind == "gru":
+                state = self.core(x[t], state)
+            else:  # LSTMCell wants (h, c)
+                state = torch.cat(self.core(x[t], state.split(self.hidden, -1)), -1)
+            out.append(state[:, :self.hidden])
+        return torch.stack(out), state
 
 
 class ActorCritic(nn.Module):
@@ -129,13 +133,19 @@ class ActorCritic(nn.Module):
         self.actor = mlp([cfg.hidden, *cfg.head_sizes, act_dim], out_gain=0.01)  # initial mean ~ mid-box
         self.critic = mlp([cfg.hidden, *cfg.head_sizes, 1], out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(cfg.init_log_std)))
+        initial = torch.zeros(self.torso.state_size)
+        if cfg.learn_initial_state:
+            self.initial = nn.Parameter(initial)
+        else:
+            self.register_buffer("initial", initial, persistent=False)
 
     def initial_state(self, n: int):
-        return torch.zeros(n, self.torso.state_size)
+        """The state of ``n`` episodes that start (B, size)."""
+        return self.initial.detach().expand(n, -1).clone()
 
     def forward(self, obs, state, starts):
         """obs (T, B, obs_dim), state (B, size), starts (T, B) -> mean (T, B, act), value (T, B), state."""
-        features, state = self.torso(self.norm(obs), state, starts)
+        features, state = self.torso(self.norm(obs), state, starts, self.initial)
         return self.actor(features), self.critic(features).squeeze(-1), state
 
     def mean_action(self, obs, state):

@@ -1,0 +1,57 @@
+"""A PPO checkpoint made to learn its initial recurrent state (`learn_initial_state`, docs/model.md "Learnt initial
+state"), starting from a cruising state: the state the policy carries after ``--steps`` decision steps in the
+scenario's own ship alone (its TSs left out), in open water on its way to the goal. Training resumed from the new
+checkpoint (``marine-marl train ... --resume``) then begins every episode from that state instead of zeros, and
+learns it on.
+
+    python policies/add_initial_state.py policies/ppo_gru.pt runs/trh/checkpoint.pt
+"""
+
+import argparse
+
+import numpy as np
+import torch
+
+from marine_marl.env.config import EnvConfig
+from marine_marl.env.world import World
+from marine_marl.evaluation.runner import with_controllers
+from marine_marl.learning.checkpoint import Policy, build_net, load_checkpoint, save_checkpoint, saved_config
+from marine_marl.scenario import load_scenario
+
+
+def cruising_state(policy: Policy, scenario_path, steps: int) -> torch.Tensor:
+    """The policy's recurrent state after ``steps`` steps driving the own ship of the scenario, alone."""
+    scenario = load_scenario(scenario_path)
+    scenario = scenario.model_copy(update={"ships": [s for s in scenario.ships if s.role == "own"]})
+    w = World([with_controllers(scenario, {"os": "external"})], EnvConfig())
+    w.reset(0)
+    driven = np.ones((1, 1), bool)
+    for _ in range(steps):
+        w.step(policy.act(w.observations()[0])[None], driven)
+    return policy.state[0].clone()
+
+
+def add_initial_state(src, dst, scenario_path, steps: int) -> None:
+    ck = load_checkpoint(src)
+    if ck["algo"] not in ("ppo-gru", "ppo-lstm"):
+        raise SystemExit(f"{src}: a learnt initial state needs a recurrent PPO checkpoint, not {ck['algo']}")
+    initial = cruising_state(Policy.load(src), scenario_path, steps)
+    old = [n for n, _ in build_net(ck["algo"], saved_config(ck, src), ck["layout"]).named_parameters()]
+    config = {**ck["config"], "learn_initial_state": True}
+    new = [n for n, _ in build_net(ck["algo"], saved_config({**ck, "config": config}, src),
+                                   ck["layout"]).named_parameters()]
+    # Adam's state is keyed by parameter position: move each to its place among the new parameters
+    opt = ck["train_state"]["optimizer"]
+    opt["state"] = {new.index(old[i]): s for i, s in opt["state"].items()}
+    opt["param_groups"][0]["params"] = list(range(len(new)))
+    save_checkpoint(dst, ck["algo"], config, ck["layout"], {**ck["weights"], "initial": initial}, ck["train_state"])
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("src")
+    parser.add_argument("dst")
+    parser.add_argument("--scenario", default="scenarios/table3_head_on.yaml")
+    parser.add_argument("--steps", type=int, default=200, help="decision steps of cruising (200: 1000 s)")
+    args = parser.parse_args()
+    add_initial_state(args.src, args.dst, args.scenario, args.steps)
