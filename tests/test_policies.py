@@ -62,12 +62,13 @@ def test_add_initial_state_starts_from_the_cruising_state_and_keeps_the_optimize
     script.add_initial_state(src, dst, scenario, steps=5)
     # the original policy carried through 5 steps of the own ship alone, then its 6th action...
     carried = Policy.load(src)
+    _, rudder, _ = script.sail_alone(carried, scenario, 5)
     alone = load_scenario(scenario)
     alone = alone.model_copy(update={"ships": [s for s in alone.ships if s.role == "own"]})
     w = World([with_controllers(alone, {"os": "external"})], EnvConfig())
     w.reset(0)
-    for _ in range(5):
-        w.step(carried.act(w.observations()[0])[None], np.ones((1, 1), bool))
+    for r in rudder:
+        w.step(np.array([[[r, 14.0]]]), np.ones((1, 1), bool))  # outside the action area the speed is 14 kn
     obs = w.observations()[0]
     # ...is the new policy's first action from a fresh episode start
     fresh = Policy.load(dst)
