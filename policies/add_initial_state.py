@@ -59,7 +59,7 @@ if __name__ == "__main__":
     parser.add_argument("--steps", type=int, default=200, help="decision steps of cruising (200: 1000 s)")
     args = parser.parse_args()
     add_initial_state(args.src, args.dst, args.scenario, args.steps)
-    for name, path in (("zeros", args.src), ("the cruising state", args.dst)):
+    for name, path in ((f"{args.src}'s initial state", args.src), ("the cruising state", args.dst)):
         _, rudder, off = sail_alone(Policy.load(path), args.scenario, 40)
         print(f"from {name}: first rudder {rudder[0]:+.1f} deg; heading off the goal after 1, 10, 40 steps "
               f"{off[0]:+.0f}, {off[9]:+.0f}, {off[39]:+.0f} deg")
