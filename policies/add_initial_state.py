@@ -2,7 +2,8 @@
 state"), starting from a cruising state: the state the policy carries after ``--steps`` decision steps in the
 scenario's own ship alone (its TSs left out), in open water on its way to the goal. Training resumed from the new
 checkpoint (``marine-marl train ... --resume``) then begins every episode from that state instead of zeros, and
-learns it on. Prints how the own ship, alone, starts from zeros and from the cruising state.
+learns it on. Prints how the own ship, alone, starts from SRC's initial state (zeros, unless SRC learnt one) and
+from the cruising state.
 
     python policies/add_initial_state.py policies/ppo_gru.pt runs/trh/checkpoint.pt
 """
@@ -18,14 +19,20 @@ from marine_marl.learning.checkpoint import Policy, build_net, load_checkpoint, 
 from marine_marl.scenario import load_scenario
 
 
-def sail_alone(policy: Policy, scenario_path, steps: int):
-    """The policy driving the scenario's own ship alone for ``steps`` steps, from the state it has: its state after
-    them, and per step the rudder commanded (deg) and the heading off the goal's bearing after it (deg, + to
-    starboard)."""
+def own_ship_alone(scenario_path) -> World:
+    """The scenario with its TSs left out, the own ship driven from outside, reset."""
     scenario = load_scenario(scenario_path)
     scenario = scenario.model_copy(update={"ships": [s for s in scenario.ships if s.role == "own"]})
     w = World([with_controllers(scenario, {"os": "external"})], EnvConfig())
     w.reset(0)
+    return w
+
+
+def sail_alone(policy: Policy, scenario_path, steps: int):
+    """The policy driving the scenario's own ship alone for ``steps`` steps, from the state it has: its state after
+    them, and per step the rudder commanded (deg) and the heading off the goal's bearing after it (deg, + to
+    starboard)."""
+    w = own_ship_alone(scenario_path)
     rudder, off = [], []
     for _ in range(steps):
         action = policy.act(w.observations()[0])

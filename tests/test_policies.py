@@ -50,8 +50,6 @@ def test_add_initial_state_starts_from_the_cruising_state_and_keeps_the_optimize
 
     import torch
 
-    from marine_marl.env.config import EnvConfig
-    from marine_marl.evaluation.runner import with_controllers
     from marine_marl.learning.checkpoint import build_net, load_checkpoint, saved_config
 
     spec = importlib.util.spec_from_file_location("add_initial_state", ROOT / "policies/add_initial_state.py")
@@ -63,10 +61,7 @@ def test_add_initial_state_starts_from_the_cruising_state_and_keeps_the_optimize
     # the original policy carried through 5 steps of the own ship alone, then its 6th action...
     carried = Policy.load(src)
     _, rudder, _ = script.sail_alone(carried, scenario, 5)
-    alone = load_scenario(scenario)
-    alone = alone.model_copy(update={"ships": [s for s in alone.ships if s.role == "own"]})
-    w = World([with_controllers(alone, {"os": "external"})], EnvConfig())
-    w.reset(0)
+    w = script.own_ship_alone(scenario)
     for r in rudder:
         w.step(np.array([[[r, 14.0]]]), np.ones((1, 1), bool))  # outside the action area the speed is 14 kn
     obs = w.observations()[0]
