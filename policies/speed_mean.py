@@ -1,5 +1,7 @@
 """The Gaussian mean of a PPO policy's speed action, in the network's [-1, 1] units (the box's edge is 1), on the
 own ship's steps of some scenarios, split by whether a TS is in its action area (docs/model.md, "Action bound").
+The speed action is put in force whenever a TS is in the action area (``speed_authority: action_area``), standing on
+too, so that inside it the mean is what drives the ship.
 
     python policies/speed_mean.py policies/ppo_gru.pt scenarios/table3_*.yaml scenarios/benchmark/b1[0-4]*_ts4.yaml
 """
@@ -15,12 +17,14 @@ from marine_marl.learning.checkpoint import Policy
 from marine_marl.learning.vec_env import unit_to_box
 from marine_marl.scenario import load_scenario
 
+EVERY_ACTION_AREA = EnvConfig(speed_authority="action_area")
+
 
 def speed_means(policy_path, scenario_paths) -> tuple[np.ndarray, np.ndarray]:
     """Per own-ship step: the speed mean and whether a TS was in the action area."""
     policy, means, inside = Policy.load(policy_path), [], []
     for path in scenario_paths:
-        w = World([with_controllers(load_scenario(path), {"os": "external"})], EnvConfig())
+        w = World([with_controllers(load_scenario(path), {"os": "external"})], EVERY_ACTION_AREA)
         w.reset(0)
         policy.reset()
         own = int(w.own[0])

@@ -12,6 +12,7 @@ import marine_marl
 from marine_marl.env import MarineGymEnv, World
 from marine_marl.errors import InputError
 from marine_marl.scenario import load_scenario, load_scenario_text
+from marine_marl.sensing.encounter import Compliance, Encounter
 
 ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml"))
@@ -106,6 +107,53 @@ def test_free_speed_outside_the_action_area():
     assert env.world.report.n_in_action_area[0, 0] == 0
     env.step({"os": [0.0, 5.0]})
     assert env.world.command[0, 0, 1] == 14.0
+
+
+def _own_ship_and_crossing_ts(os_heading, ts_start, ts_heading):
+    """An external own ship at the origin at 14 kn on ``os_heading`` (deg) with her goal 5 nm ahead, and a constant
+    TS at 10 kn crossing from ``ts_start`` (nm) on ``ts_heading``."""
+    goal = 5.0 * np.array([np.sin(np.radians(os_heading)), np.cos(np.radians(os_heading))])
+    ts_goal = np.array(ts_start) + 4.0 * np.array([np.sin(np.radians(ts_heading)), np.cos(np.radians(ts_heading))])
+    return load_scenario_text(
+        f"name: x\nopen_water_half_width_nm: 6\nships:\n  - {{id: os, role: own, start: [0, 0], goal: {goal.tolist()}, "
+        f"heading_deg: {os_heading}, speed_kn: 14, controller: external}}\n  - {{id: ts, role: target, start: "
+        f"{list(ts_start)}, goal: {ts_goal.tolist()}, heading_deg: {ts_heading}, speed_kn: 10, "
+        "controller: constant}\n")
+
+
+@pytest.mark.parametrize("ts_side, authority, want", [(-1, "duty", 14.0), (-1, "action_area", 20.0),
+                                                      (1, "duty", 20.0)])
+def test_speed_authority_in_the_action_area(ts_side, authority, want):
+    # "duty": a stand-on ship keeps her speed (Rule 17); one that must give way gets the speed she asks
+    sc = _own_ship_and_crossing_ts(0.0, (2.0 * ts_side, 2.2), 90.0 if ts_side < 0 else 270.0)
+    env = marine_marl.parallel_env(sc, speed_authority=authority)
+    env.reset(seed=0)
+    while env.world.report.n_in_action_area[0, 0] == 0:
+        env.step({"os": [0.0, 20.0]})
+        assert env.world.command[0, 0, 1] == 14.0
+    assert env.world.enc_state.encounter[0, 0, 1] == (Encounter.CROSSING_STAND_ON if ts_side < 0
+                                                       else Encounter.CROSSING_GIVE_WAY)
+    assert not env.world.report.in_danger[0, 0]
+    env.step({"os": [0.0, 20.0]})
+    assert env.world.command[0, 0, 1] == want
+
+
+@pytest.mark.parametrize("window_s", [0.0, 20.0])
+def test_a_ship_yawing_about_her_course_keeps_it(window_s):
+    # Rule 17 judges the course: with the 20 s mean heading a stand-on ship swinging ±14° about 180° (across the
+    # ±180° cut) every step keeps her course; judged by the heading itself she breaks it every other step.
+    env = marine_marl.parallel_env(_own_ship_and_crossing_ts(180.0, (2.0, -2.2), 270.0),
+                                   encounter={"course_window_s": window_s})
+    env.reset(seed=0)
+    judged, heading = [], []
+    for k in range(60):
+        env.step({"os": [3.0 if k == 0 else 6.0 * (-1) ** k, 14.0]})
+        heading.append(np.degrees(env.world.heading[0, 0]) % 360.0)
+        if env.world.enc_state.encounter[0, 0, 1] == Encounter.CROSSING_STAND_ON:
+            judged.append(env.world.report.compliance[0, 0, 1])
+    assert min(heading[-10:]) < 170.0 and max(heading[-10:]) > 190.0 and len(judged) > 20
+    violations = sum(c == Compliance.VIOLATION for c in judged)
+    assert (violations == 0) if window_s else (violations >= len(judged) // 3)
 
 
 def test_external_ship_needs_an_action():

@@ -38,7 +38,8 @@ def test_speed_mean_script_reads_the_mean_that_drives_the_own_ship():
     spec.loader.exec_module(script)
     scenario = ROOT / "scenarios/table3_head_on.yaml"
     means, inside = script.speed_means(ROOT / "policies/ppo_gru.pt", [scenario])
-    ep = run_episode(load_scenario(scenario), {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
+    ep = run_episode(load_scenario(scenario), {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"},
+                     config=script.EVERY_ACTION_AREA)
     assert inside.any() and not inside.all()
     # inside the action area the commanded speed is the mean mapped onto 0-20 kn (outside it is the free 14 kn)
     commanded = ep.command[1:len(means) + 1, 0, 1]  # record k + 1 holds the command of step k

@@ -30,6 +30,12 @@ class EnvConfig(BaseModel):
     free_speed_kn: float | None = Field(14.0, ge=0.0, description="Commanded speed of a caller-driven ship while no "
                                                                   "TS is in its action area (§3.3.2); None: the "
                                                                   "action's speed always applies.")
+    speed_authority: Literal["duty", "action_area"] = Field("duty", description="When the speed action of a "
+                                                             "caller-driven or learned ship applies: duty, while a "
+                                                             "TS in its action area sets it a duty to act (head-on, "
+                                                             "overtaking, giving way) or is in its domain, the "
+                                                             "speed held otherwise (Rule 17); action_area, while any "
+                                                             "TS is in its action area (§3.3.2 read alone).")
     episode_end: Literal["all", "own"] = Field("all", description="all: an environment's episode lasts until every "
                                                                    "ship has ended; own: it ends with its own ship "
                                                                    "(training, where the OS is the learner).")

@@ -33,6 +33,7 @@ from marine_marl.vessel.dynamics import ShipState, ground_velocity, vessel_param
 from marine_marl.vessel.dynamics import step as dynamics_step
 
 N_OS_STATE = 5  # [commanded rudder, commanded speed, heading error, distance to goal, collision flag] (Eq. 16)
+DUTY_TO_ACT = (Encounter.HEAD_ON, Encounter.OVERTAKING, Encounter.CROSSING_GIVE_WAY)  # Rules 13-15
 OBS_LAYOUT = "marine_marl.obs.v1"  # Eq. 15-16: n radar lengths (nm), then [δ deg, v kn, ψ error deg, d nm, D]
 
 
@@ -132,6 +133,7 @@ class World:
         self._env_idx, self._ship_idx = np.indices((B, N))
         self._threads = B >= cfg.threads_min_envs
         self._not_self = ~np.eye(N, dtype=bool)
+        self._course_steps = max(1, round(self.cfg.encounter.course_window_s / self.dt_s))
         self._seed = 0
 
     # --- episode ----------------------------------------------------------------------------------------------------
@@ -155,6 +157,8 @@ class World:
         self.command = np.stack([np.zeros((B, N)), self.start_speed_kn], axis=-1)  # [rudder deg, speed kn]
         self.enc_state = EncounterState.zeros(B, N)
         self.report = EncounterReport.empty(B, N)
+        self._heading_log = np.zeros((self._course_steps, B, N))  # the last headings, for the course the rules judge
+        self._log_i = 0
         self.collided = np.zeros((B, N), bool)
         self.needs_reset = np.zeros(B, bool)
         self.goal_steps = np.zeros((B, N), np.int64)  # m of Eq. 22: steps since the start or the last goal
@@ -183,6 +187,7 @@ class World:
         self.command[envs, :, 0] = 0.0
         self.command[envs, :, 1] = self.start_speed_kn[envs]
         self.enc_state.reset(envs)
+        self._heading_log[:, envs] = wrap_pi(self.start_heading[envs])
         self.collided[envs] = False
         for controller, _ in self.controllers:
             controller.reset((self.n_envs, self.n_ships), envs)
@@ -209,8 +214,7 @@ class World:
                 raise InputError(f"action {a[b, i].tolist()} for agent {self.ids[b][i]!r} is not finite")
             rudder = np.clip(a[..., 0], -self.max_rudder_deg, self.max_rudder_deg)
             speed = np.clip(a[..., 1], 0.0, self.max_speed_kn)
-            if self.cfg.free_speed_kn is not None:  # §3.3.2: the policy sets the speed only inside the action area
-                speed = np.where(self.report.n_in_action_area > 0, speed, self.cfg.free_speed_kn)
+            speed = self._authorised_speed(speed)
             command[..., 0] = np.where(driven, rudder, command[..., 0])
             command[..., 1] = np.where(driven, speed, command[..., 1])
         scripted = self.active & ~driven
@@ -224,9 +228,9 @@ class World:
                 rows = scripted & mask
                 if rows.any():
                     command = np.where(rows[..., None], controller.act(view), command)
-            if self.cfg.free_speed_kn is not None and self.learned.any():  # §3.3.2 holds for trained policies too
-                free = scripted & self.learned & (self.report.n_in_action_area == 0)
-                command[..., 1] = np.where(free, self.cfg.free_speed_kn, command[..., 1])
+            if self.learned.any():  # §3.3.2 holds for trained policies too
+                command[..., 1] = np.where(scripted & self.learned, self._authorised_speed(command[..., 1]),
+                                           command[..., 1])
         self.command = np.where(self.active[..., None], command, self.command)
 
         dynamics_step(self.state, self.params, np.radians(self.command[..., 0]), kn_to_ms(self.command[..., 1]),
@@ -256,7 +260,7 @@ class World:
         self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
         self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active,
                                                   2.0 * self.reward_cfg.d_collision_nm)
-        assess_encounters(self.pos, self.vel_kn, self.heading, self.active, self.domain,
+        assess_encounters(self.pos, self.vel_kn, self._course(), self.active, self.domain,
                           self.enc_state, cfg.encounter, cfg.action_area, out=self.report)
         self._goal_geometry()
         # route following for scripted ships: pass a route point within the acceptance circle
@@ -341,6 +345,15 @@ class World:
         if entered:
             self._goal_geometry()
 
+    def _course(self) -> np.ndarray:
+        """The course (B, N) the encounters are judged by: the mean heading over the last ``course_window_s``, so
+        that a ship yawing to and fro about a steady course keeps it (Rule 17) and is judged by it (Rules 13-15)."""
+        if self._course_steps == 1:
+            return self.heading
+        self._heading_log[self._log_i % self._course_steps] = self.heading
+        self._log_i += 1
+        return np.arctan2(np.sin(self._heading_log).sum(axis=0), np.cos(self._heading_log).sum(axis=0))
+
     def _enter(self, b: int, i: int, start, goal, speed_kn: float) -> None:
         """TS i of env b enters at ``start`` (nm), heading for ``goal`` at ``speed_kn``, its encounters forgotten:
         new traffic, not a manoeuvre."""
@@ -355,9 +368,22 @@ class World:
         self.hold_heading[b, i], self.hold_speed_kn[b, i] = psi, speed_kn
         self.command[b, i] = 0.0, speed_kn
         self.enc_state.encounter[b, i, :] = self.enc_state.encounter[b, :, i] = Encounter.NONE
+        self._heading_log[:, b, i] = psi
         self.active[b, i], self.outcome[b, i] = True, Outcome.RUNNING
 
     # --- what agents and controllers see ----------------------------------------------------------------------------
+    def _authorised_speed(self, speed: np.ndarray) -> np.ndarray:
+        """The commanded speed (B, N) a learning ship gets for the ``speed`` it asks (§3.3.2): ``free_speed_kn``
+        while no TS is in its action area; with ``speed_authority`` "duty", also the speed it had while the TSs in
+        it set no duty to act (none head-on, overtaken or to give way to, none in its domain): Rule 17 stands it on."""
+        if self.cfg.free_speed_kn is None:
+            return speed
+        crowded = self.report.n_in_action_area > 0
+        if self.cfg.speed_authority == "duty":
+            duty = np.isin(self.enc_state.encounter, DUTY_TO_ACT).any(axis=-1) | self.report.in_danger
+            speed = np.where(crowded & ~duty, self.command[..., 1], speed)
+        return np.where(crowded, speed, self.cfg.free_speed_kn)
+
     def observations(self) -> np.ndarray:
         """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D]."""
         n = self.n_lines

@@ -14,6 +14,9 @@ Situation (any range, only while the pair closes, TCPA > 0; else NONE), first ma
 - CROSSING_GIVE_WAY (Rule 15): otherwise, the TS on the starboard side (bearing ≥ 0, dead ahead included).
 - CROSSING_STAND_ON (Rule 15/17): otherwise, the TS to port.
 
+Headings here are courses: the World passes each ship's mean heading over ``course_window_s`` (20 s), so that a
+ship yawing to and fro about a steady course is judged by that course, as Rule 17 ("keep her course") means.
+
 Encounter: the situation is judged when the TS enters the action area (§2.4) and then held, with the observer's heading
 and speed at that moment, until the TS leaves the action area or the pair stops closing. Holding it matters: a give-way
 alteration to starboard moves a head-on TS onto the port bow, which read afresh would be a stand-on crossing.
@@ -80,6 +83,8 @@ class EncounterConfig(BaseModel):
     stand_on_speed_kn: float = Field(1.0, gt=0.0, description="Stand-on: speed kept within this, kn.")
     safe_cpa_nm: float = Field(1.0, gt=0.0, description="Predicted CPA with no risk of collision, nm: above Table "
                                                         "3's crossing (0.8 nm, where the OS still gives way).")
+    course_window_s: float = Field(20.0, ge=0.0, description="The course judged is the mean heading over this "
+                                                            "long, s (the World keeps it; 0: the heading itself).")
     multi_ship_min: int = Field(2, ge=2, description="TSs in the action area that make a multi-ship encounter.")
     still_speed_kn: float = Field(1e-9, gt=0.0, description="Relative speeds below this count as zero: TCPA 0, DCPA "
                                                             "the range.")
@@ -136,7 +141,8 @@ def assess_encounters(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, act
                       action_area: ActionAreaConfig, out: EncounterReport | None = None) -> EncounterReport:
     """Assess every pair and advance ``state`` by one step.
 
-    ``pos`` (B, N, 2) nm; ``vel`` (B, N, 2) kn over ground, x east, y north; ``heading`` (B, N) compass rad;
+    ``pos`` (B, N, 2) nm; ``vel`` (B, N, 2) kn over ground, x east, y north; ``heading`` (B, N) compass rad, the
+    course each ship is judged by (the World passes her mean heading over ``course_window_s``);
     ``active`` (B, N) bool; ``domain_radii`` (B, N, n) nm, each ship's domain on the radar bearings
     (``ship_domain.domain_radii``).
     """
