@@ -14,6 +14,16 @@ ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = sorted((ROOT / "policies").glob("*.pt"))
 
 
+def _script(name: str):
+    """The module of the probe script policies/NAME.py."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / f"policies/{name}.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    return script
+
+
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_shipped_policy_fits_the_layout_and_acts_in_the_box(path):
     world = World([load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml")])
@@ -31,11 +41,7 @@ def test_shipped_ppo_gru_crosses_the_narrow_channel():
 
 
 def test_speed_mean_script_reads_the_mean_that_drives_the_own_ship():
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("speed_mean", ROOT / "policies/speed_mean.py")
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = _script("speed_mean")
     scenario = ROOT / "scenarios/table3_head_on.yaml"
     means, inside = script.speed_means(ROOT / "policies/ppo_gru.pt", [scenario])
     ep = run_episode(load_scenario(scenario), {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"},
@@ -47,15 +53,11 @@ def test_speed_mean_script_reads_the_mean_that_drives_the_own_ship():
 
 
 def test_add_initial_state_starts_from_the_cruising_state_and_keeps_the_optimizer_in_step(tmp_path):
-    import importlib.util
-
     import torch
 
     from marine_marl.learning.checkpoint import build_net, load_checkpoint, saved_config
 
-    spec = importlib.util.spec_from_file_location("add_initial_state", ROOT / "policies/add_initial_state.py")
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = _script("add_initial_state")
     src, dst = ROOT / "policies/ppo_gru.pt", tmp_path / "checkpoint.pt"
     scenario = ROOT / "scenarios/table3_head_on.yaml"
     script.add_initial_state(src, dst, scenario, steps=5)
@@ -85,3 +87,18 @@ def test_add_initial_state_starts_from_the_cruising_state_and_keeps_the_optimize
     for p in net.parameters():
         p.grad = torch.ones_like(p)
     adam.step()  # a moment of the wrong shape would raise here
+
+
+def test_shift_speed_moves_only_the_speed_mean_and_spread(tmp_path):
+    from marine_marl.learning.checkpoint import load_checkpoint
+
+    src, dst = ROOT / "policies/ppo_gru.pt", tmp_path / "checkpoint.pt"
+    _script("shift_speed").shift_speed(src, dst, shift=-0.6, std=0.25)
+    obs = World([load_scenario(ROOT / "scenarios/table3_head_on.yaml")]).reset(0)[0]
+    before, after = Policy.load(src).mean(obs), Policy.load(dst).mean(obs)
+    np.testing.assert_array_equal(after[:, 0], before[:, 0])
+    np.testing.assert_allclose(after[:, 1], before[:, 1] - 0.6, atol=1e-6)
+    ck_src, ck_dst = load_checkpoint(src), load_checkpoint(dst)
+    np.testing.assert_allclose(ck_dst["weights"]["log_std"].exp().numpy(),
+                               [ck_src["weights"]["log_std"].exp()[0].item(), 0.25], rtol=1e-6)
+    assert ck_dst["train_state"]["optimizer"]["state"].keys() == ck_src["train_state"]["optimizer"]["state"].keys()

@@ -260,7 +260,8 @@ class World:
         self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
         self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active,
                                                   2.0 * self.reward_cfg.d_collision_nm)
-        assess_encounters(self.pos, self.vel_kn, self._course(), self.active, self.domain,
+        self.course = self._course()
+        assess_encounters(self.pos, self.vel_kn, self.course, self.active, self.domain,
                           self.enc_state, cfg.encounter, cfg.action_area, out=self.report)
         self._goal_geometry()
         # route following for scripted ships: pass a route point within the acceptance circle

@@ -22,26 +22,28 @@ PAPER = {"table3_head_on": (345, 2.94, None, 855), "table3_crossing_give_way": (
 
 def encounter_times(ep: Episode, ts: int = 1, course_change_deg: float = 5.0, speed_change_kn: float = 1.0) -> dict:
     """When the TS entered the own ship's action area and how far off it was, when the own ship first took avoiding
-    action (its heading ``course_change_deg`` away from that at the entry: with this hull a few degrees of rudder
-    already turn it fast; or its commanded speed ``speed_change_kn`` below the highest since the entry: the entry
-    releases the speed to the policy (§3.3.2), and a rise is not avoiding action) and when it was clear (the TS out
-    of the action area again). Also how far the own ship's heading was off the bearing of its goal at the entry
-    (deg, + to starboard): the encounter is judged from that heading, so an own ship that bore away before the entry
-    meets another encounter than the scenario's. Times in s, distances in nm; None when it did not happen."""
+    action (its course, as judged (``Episode.course_deg``), ``course_change_deg`` away from that at the entry: with
+    this hull a few degrees of rudder already turn it fast; or its commanded speed ``speed_change_kn`` below the
+    highest since the entry: the entry may release the speed to the policy (§3.3.2), and a rise is not avoiding
+    action) and when it was clear (the TS out of the action area for good: near its edge, where r_a moves with the
+    relative speed, it may leave and enter again). Also how far the own ship's course was off the bearing of its goal
+    at the entry (deg, + to starboard): the encounter is judged from that course, so an own ship that bore away
+    before the entry meets another encounter than the scenario's. Times in s, distances in nm; None when it did not
+    happen."""
     inside = ep.compliance[:, 0, ts] != Compliance.NOT_APPLICABLE
     if not inside.any():
         return {"entry_s": None, "entry_nm": None, "first_action_s": None, "clear_s": None, "off_goal_deg": None}
-    k0 = int(np.argmax(inside))
+    k0, k1 = int(np.argmax(inside)), len(inside) - int(np.argmax(inside[::-1]))  # first inside, first out for good
     (x, y), (gx, gy) = ep.pos[k0, 0], ep.scenario.ships[0].goal
-    off_goal = (ep.heading_deg[k0, 0] - np.degrees(np.arctan2(gx - x, gy - y)) + 180.0) % 360.0 - 180.0
-    turned = np.abs((ep.heading_deg[k0:, 0] - ep.heading_deg[k0, 0] + 180.0) % 360.0 - 180.0) >= course_change_deg
+    course = ep.course_deg[:, 0]
+    off_goal = (course[k0] - np.degrees(np.arctan2(gx - x, gy - y)) + 180.0) % 360.0 - 180.0
+    turned = np.abs((course[k0:] - course[k0] + 180.0) % 360.0 - 180.0) >= course_change_deg
     speed = ep.command[k0:, 0, 1]
     slowed = np.maximum.accumulate(speed) - speed >= speed_change_kn
     acted = np.flatnonzero(turned | slowed)
-    left = np.flatnonzero(~inside[k0:])
     return {"entry_s": float(ep.t[k0]), "entry_nm": float(ep.range_nm[k0, 0, ts]),
             "first_action_s": float(ep.t[k0 + acted[0]]) if len(acted) else None,
-            "clear_s": float(ep.t[k0 + left[0]]) if len(left) else None, "off_goal_deg": float(off_goal)}
+            "clear_s": float(ep.t[k1]) if k1 < len(inside) else None, "off_goal_deg": float(off_goal)}
 
 
 def reproduce(out_dir, policy: str = "policies/ppo_gru.pt", scenarios_dir: str | Path = "scenarios",

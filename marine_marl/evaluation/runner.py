@@ -27,6 +27,7 @@ class Episode:
     t: np.ndarray  # (T+1,) s
     pos: np.ndarray  # (T+1, N, 2) nm
     heading_deg: np.ndarray  # (T+1, N) compass
+    course_deg: np.ndarray  # (T+1, N) compass: the course the encounters were judged by (``World.course``)
     speed_kn: np.ndarray  # (T+1, N) over ground
     rudder_deg: np.ndarray  # (T+1, N) actual rudder angle
     command: np.ndarray  # (T+1, N, 2) commanded [rudder deg, speed kn] in force after each step
@@ -81,7 +82,7 @@ def run_episode(scenario: Scenario, agents: dict[str, str] | None = None, seed: 
     stack = {k: np.stack([f[k] for f in frames]) for k in frames[0]}
     n = len(scenario.ships)
     return Episode(scenario=scenario, ids=[s.id for s in scenario.ships], t=np.arange(len(frames)) * scenario.dt_s,
-                   pos=stack["pos"], heading_deg=stack["heading_deg"], speed_kn=stack["speed_kn"],
+                   pos=stack["pos"], heading_deg=stack["heading_deg"], course_deg=stack["course_deg"], speed_kn=stack["speed_kn"],
                    rudder_deg=stack["rudder_deg"], command=stack["command"], active=stack["active"],
                    land_nm=stack["land_nm"], range_nm=stack["range_nm"], encounter=stack["encounter"],
                    compliance=stack["compliance"], danger=stack["danger"],
@@ -93,6 +94,7 @@ def _frame(world: World, chart) -> dict:
     n = len(world.ids[0])
     pos = world.pos[0, :n].copy()
     return {"pos": pos, "heading_deg": np.degrees(world.heading[0, :n]) % 360.0,
+            "course_deg": np.degrees(world.course[0, :n]) % 360.0,
             "speed_kn": world.sog_kn[0, :n].copy(), "rudder_deg": np.degrees(world.state.delta[0, :n]),
             "command": world.command[0, :n].copy(), "active": world.active[0, :n].copy(),
             "land_nm": chart.distance_to_land(pos[:, 0], pos[:, 1]),
