@@ -71,7 +71,7 @@ def reproduction_markdown(rows: dict) -> str:
         return "—" if v is None else format(v, spec)
 
     lines = ["| encounter | OS outcome | action-area entry (s, nm): ours / paper | first action (s): ours / paper "
-             "| clear (s): ours / paper | OS heading off its goal at entry (deg) | judged as: verdict |",
+             "| clear (s): ours / paper | OS course off its goal at entry (deg) | judged as: verdict |",
              "|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
         if "paper" not in r:

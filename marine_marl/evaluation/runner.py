@@ -82,10 +82,7 @@ def run_episode(scenario: Scenario, agents: dict[str, str] | None = None, seed: 
     stack = {k: np.stack([f[k] for f in frames]) for k in frames[0]}
     n = len(scenario.ships)
     return Episode(scenario=scenario, ids=[s.id for s in scenario.ships], t=np.arange(len(frames)) * scenario.dt_s,
-                   pos=stack["pos"], heading_deg=stack["heading_deg"], course_deg=stack["course_deg"], speed_kn=stack["speed_kn"],
-                   rudder_deg=stack["rudder_deg"], command=stack["command"], active=stack["active"],
-                   land_nm=stack["land_nm"], range_nm=stack["range_nm"], encounter=stack["encounter"],
-                   compliance=stack["compliance"], danger=stack["danger"],
+                   **stack,  # the frame's keys are the Episode's per-step fields
                    outcome=[Outcome.NAMES[o] for o in world.outcome[0, :n]],
                    rewards={k: np.stack([r[k] for r in rewards]) for k in rewards[0]} if rewards else {})
 
