@@ -33,7 +33,8 @@ from marine_marl.vessel.dynamics import ShipState, ground_velocity, vessel_param
 from marine_marl.vessel.dynamics import step as dynamics_step
 
 N_OS_STATE = 5  # [commanded rudder, commanded speed, heading error, distance to goal, collision flag] (Eq. 16)
-DUTY_TO_ACT = (Encounter.HEAD_ON, Encounter.OVERTAKING, Encounter.CROSSING_GIVE_WAY)  # Rules 13-15
+DUTY_TO_ACT = np.zeros(max(Encounter) + 1, bool)  # by Encounter: the observer must act (Rules 13-15)
+DUTY_TO_ACT[[Encounter.HEAD_ON, Encounter.OVERTAKING, Encounter.CROSSING_GIVE_WAY]] = True
 OBS_LAYOUT = "marine_marl.obs.v1"  # Eq. 15-16: n radar lengths (nm), then [δ deg, v kn, ψ error deg, d nm, D]
 
 
@@ -381,7 +382,7 @@ class World:
             return speed
         crowded = self.report.n_in_action_area > 0
         if self.cfg.speed_authority == "duty":
-            duty = np.isin(self.enc_state.encounter, DUTY_TO_ACT).any(axis=-1) | self.report.in_danger
+            duty = DUTY_TO_ACT[self.enc_state.encounter].any(axis=-1) | self.report.in_danger
             speed = np.where(crowded & ~duty, self.command[..., 1], speed)
         return np.where(crowded, speed, self.cfg.free_speed_kn)
 
