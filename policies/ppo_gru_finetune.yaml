@@ -3,3 +3,5 @@
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}}
+  # the environment's rules these policies were trained under (policies/README.md)
+  env: {speed_authority: action_area, encounter: {course_window_s: 0}}

@@ -5,7 +5,8 @@
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}}
-  env: {rewards: {r_collision: -6000.0}}
+  # the environment's rules these policies were trained under (policies/README.md)
+  env: {rewards: {r_collision: -6000.0}, speed_authority: action_area, encounter: {course_window_s: 0}}
 learner:
   gamma: 0.99
   learning_rate: 1.0e-4

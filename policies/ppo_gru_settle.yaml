@@ -4,6 +4,8 @@
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}}
+  # the environment's rules these policies were trained under (policies/README.md)
+  env: {speed_authority: action_area, encounter: {course_window_s: 0}}
 learner:
   lr_anneal_steps: [28016640, 40009728]
   bound_coef: 1.0
