@@ -51,3 +51,17 @@ def test_benchmark_command_writes_table_and_figure(tmp_path):
     assert "| TS number | APF |" in (out / "table7.md").read_text()
     assert json.loads((out / "table7.json").read_text())["apf"]["1"]["episodes"] == 2
     assert (out / "fig13.png").read_bytes()[:4] == b"\x89PNG" and (out / "table7.csv").is_file()
+
+
+def test_a_results_folder_keeps_one_environment_config(tmp_path):
+    from marine_marl.env.config import EnvConfig
+    from marine_marl.errors import InputError
+
+    bm.run_benchmark(SET[:1], ["apf"], tmp_path, workers=1, config=EnvConfig(speed_authority="action_area"))
+    assert json.loads((tmp_path / "env.json").read_text())["speed_authority"] == "action_area"
+    try:
+        bm.run_benchmark(SET[:1], ["dwa"], tmp_path, workers=1)  # the defaults: another config
+    except InputError as e:
+        assert e.file == str(tmp_path / "env.json") and "another environment config" in e.problem
+    else:
+        raise AssertionError("episodes of two configs mixed in one folder")

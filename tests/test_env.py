@@ -259,3 +259,35 @@ def test_env_benchmark_reports_both_paths():
     rows = bench_env(min_time_s=0.05)
     assert [r["case"].split(",")[0] for r in rows] == ["ParallelEnv", "batched core"]
     assert all(r["agent_steps_per_s"] > 0 and r["target"] in (10_000, 100_000) for r in rows)
+
+
+def test_env_config_file_is_read_and_its_errors_are_located(tmp_path):
+    from marine_marl.env.config import read_env_config
+
+    good = tmp_path / "env.yaml"
+    good.write_text("speed_authority: action_area\nencounter: {course_window_s: 0}\n")
+    cfg = read_env_config(good)
+    assert cfg.speed_authority == "action_area" and cfg.encounter.course_window_s == 0.0
+    for text, key in (("speed_authority: sometimes\n", "speed_authority"), ("radar: {range_nm: -1}\n",
+                                                                             "radar.range_nm"), ("[1, 2]\n", None),
+                      ("a: [unclosed\n", None)):
+        good.write_text(text)
+        with pytest.raises(InputError) as e:
+            read_env_config(good)
+        assert e.value.file == str(good) and e.value.key == key
+
+
+def test_run_command_takes_an_env_file(tmp_path):
+    from click.testing import CliRunner
+
+    from marine_marl.cli import main
+
+    env = tmp_path / "env.yaml"
+    env.write_text("free_speed_kn: 10\n")
+    out = tmp_path / "out"
+    res = CliRunner().invoke(main, ["run", str(ROOT / "scenarios/table3_crossing_stand_on.yaml"), "--agent",
+                                    f"os=policy:{ROOT / 'policies/ppo_gru.pt'}", "--env", str(env), "--out",
+                                    str(out)])
+    assert res.exit_code == 0, res.output
+    rows = [r for r in (out / "trajectory.csv").read_text().splitlines()[1:] if r.split(",")[1] == "os"]
+    assert float(rows[1].split(",")[-1]) == 10.0  # the first command, far from the TS: the free speed of the file

@@ -8,6 +8,18 @@ from tqdm import tqdm
 from marine_marl.errors import InputError
 
 
+def _env(path):
+    """The EnvConfig of an ``--env`` file, or None for the defaults."""
+    from marine_marl.env.config import read_env_config
+
+    return None if path is None else read_env_config(path)
+
+
+env_option = click.option("--env", "env_path", type=click.Path(dir_okay=False, exists=True),
+                          help="YAML file of environment settings (EnvConfig fields, e.g. 'speed_authority: "
+                               "action_area'); default: those of docs/model.md.")
+
+
 def _agents(specs) -> dict[str, str]:
     out = {}
     for spec in specs:
@@ -24,7 +36,8 @@ def _agents(specs) -> dict[str, str]:
               help="Drive a ship with this controller instead of its scenario's (repeatable).")
 @click.option("--seed", default=0, show_default=True, help="Seed of the sea state.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Folder for the records.")
-def run(scenario_path, agents, seed, out_dir):
+@env_option
+def run(scenario_path, agents, seed, out_dir, env_path):
     """Run one episode; write metrics.json, trajectory.csv, trajectory.geojson and episode.png into OUT."""
     from marine_marl.evaluation.records import write_episode
     from marine_marl.evaluation.runner import run_episode
@@ -32,7 +45,7 @@ def run(scenario_path, agents, seed, out_dir):
 
     sc = load_scenario(scenario_path)
     with tqdm(total=sc.max_steps, desc=sc.name, unit="step", leave=False) as bar:
-        ep = run_episode(sc, _agents(agents), seed=seed, progress=bar.update)
+        ep = run_episode(sc, _agents(agents), seed=seed, config=_env(env_path), progress=bar.update)
     metrics = write_episode(ep, out_dir)
     for sid, m in metrics["ships"].items():
         verdicts = ", ".join(f"{o}: {r['encounter']['type']} {r['encounter']['verdict']}"
@@ -55,7 +68,8 @@ def run(scenario_path, agents, seed, out_dir):
 @click.option("--purpose", type=click.Choice(["eval", "train"]), default="eval", show_default=True,
               help="Held-out evaluation waters, or the training waters (for comparison).")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
-def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json):
+@env_option
+def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, env_path):
     """Success of an own-ship controller in held-out generated waters with 2, 4 and 6 TSs."""
     import json
 
@@ -64,7 +78,7 @@ def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json):
     agents = _agents([spec])
     if set(agents) != {"os"}:
         raise InputError(f"--agent {spec!r}: evaluation drives the own ship, os=CONTROLLER")
-    res = evaluate_heldout(agents["os"], n_waters, tuple(ts_counts), seed0, purpose=purpose)
+    res = evaluate_heldout(agents["os"], n_waters, tuple(ts_counts), seed0, config=_env(env_path), purpose=purpose)
     if as_json:
         click.echo(json.dumps(res, indent=2))
         return
@@ -81,7 +95,8 @@ def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json):
 @click.option("--workers", default=2, show_default=True, help="Worker processes.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Results folder.")
-def benchmark(algos, set_name, workers, as_json, out_dir):
+@env_option
+def benchmark(algos, set_name, workers, as_json, out_dir, env_path):
     """Every algorithm on every scenario of a set (§4.4): Table 7 as Markdown, CSV and JSON, and Fig. 13."""
     import json
     from pathlib import Path
@@ -97,7 +112,7 @@ def benchmark(algos, set_name, workers, as_json, out_dir):
         raise InputError(f"no scenario files in {folder}", key="--set")
     names = list(algos) or list(ALGORITHMS)
     with tqdm(total=len(paths) * len(names), desc="benchmark", unit="episode") as bar:
-        records = run_benchmark(paths, names, out_dir, workers=workers, progress=bar.update)
+        records = run_benchmark(paths, names, out_dir, workers=workers, progress=bar.update, config=_env(env_path))
     table = summarise(records)
     write_results(table, out_dir)
     click.echo(json.dumps(table, indent=2) if as_json else table7_markdown(table))
@@ -108,7 +123,8 @@ def benchmark(algos, set_name, workers, as_json, out_dir):
 @click.option("--policy", default="policies/ppo_gru.pt", show_default=True, type=click.Path(dir_okay=False),
               help="The own ship's trained policy.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Results folder.")
-def reproduce(policy, out_dir):
+@env_option
+def reproduce(policy, out_dir, env_path):
     """The verification experiments of §4.3: Figs. 9-12 and the Table 3 encounter times beside the paper's."""
     import json
     from pathlib import Path
@@ -116,7 +132,7 @@ def reproduce(policy, out_dir):
     from marine_marl.evaluation.reproduce import reproduce as run_all
     from marine_marl.evaluation.reproduce import reproduction_markdown
 
-    rows = run_all(out_dir, policy)
+    rows = run_all(out_dir, policy, config=_env(env_path))
     table = reproduction_markdown(rows)
     Path(out_dir, "reproduction.md").write_text(table)
     Path(out_dir, "reproduction.json").write_text(json.dumps(rows, indent=2) + "\n")

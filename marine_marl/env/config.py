@@ -1,11 +1,13 @@
 """Environment configuration: every number of sensing, rewards and the action rule, with the paper's defaults.
 
 ``marine_marl.parallel_env(scenario, **overrides)`` takes these fields as keyword overrides, e.g.
-``radar={"range_nm": 3.0}`` or ``free_speed_kn=None``.
+``radar={"range_nm": 3.0}`` or ``free_speed_kn=None``; the ``run``, ``evaluate``, ``benchmark`` and ``reproduce``
+commands take them from a YAML file with ``--env FILE`` (``read_env_config``).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -57,3 +59,20 @@ def env_config(**overrides) -> EnvConfig:
         err = e.errors()[0]
         key = ".".join(str(p) for p in err["loc"])
         raise InputError(f"{err['msg']} (got {err.get('input')!r})", file="environment overrides", key=key) from None
+
+
+def read_env_config(path) -> EnvConfig:
+    """EnvConfig from a YAML file of its fields (e.g. ``speed_authority: action_area``); an InputError names the file
+    and the key."""
+    import yaml
+
+    try:
+        doc = yaml.safe_load(Path(path).read_text()) or {}
+    except (OSError, yaml.YAMLError) as e:
+        raise InputError(f"cannot read the environment config: {e}", file=str(path)) from None
+    if not isinstance(doc, dict):
+        raise InputError("an environment config is a mapping of EnvConfig fields", file=str(path))
+    try:
+        return env_config(**doc)
+    except InputError as e:
+        raise InputError(e.problem, file=str(path), key=e.key) from None

@@ -25,23 +25,35 @@ PAPER_TABLE7 = {"ddpg": (45, 34, 22), "ppo": (49, 40, 37), "ppo-lstm": (50, 45, 
 
 
 def _job(args) -> list[dict]:
-    algo, controller, paths, root = args
+    algo, controller, paths, root, env = args
+    from marine_marl.env.config import EnvConfig
     from marine_marl.evaluation.batch import run_batch
     from marine_marl.scenario import load_scenario
 
     spec = controller
     if spec.startswith("policy:") and not Path(spec[7:]).is_absolute():
         spec = f"policy:{Path(root) / spec[7:]}"
-    return [{"algo": algo, **r} for r in run_batch([load_scenario(p) for p in paths], spec)]
+    return [{"algo": algo, **r} for r in run_batch([load_scenario(p) for p in paths], spec,
+                                                  config=EnvConfig.model_validate(env))]
 
 
 def run_benchmark(scenario_paths: list[Path], algos: list[str], out_dir, workers: int = 2, chunk: int = 10,
-                  root: Path | None = None, progress=None) -> list[dict]:
-    """Every algorithm on every scenario; returns all episode records (finished jobs are read back, not rerun)."""
+                  root: Path | None = None, progress=None, config=None) -> list[dict]:
+    """Every algorithm on every scenario, in an env of ``config`` (an EnvConfig; None: the defaults); returns all
+    episode records (finished jobs are read back, not rerun: OUT/env.json records the config they ran under, and
+    another config in the same OUT is an error)."""
+    from marine_marl.env.config import EnvConfig
+    from marine_marl.errors import InputError
     from marine_marl.scenario import load_scenario
 
     out = Path(out_dir)
     (out / "episodes").mkdir(parents=True, exist_ok=True)
+    env = (config or EnvConfig()).model_dump(mode="json")
+    env_file = out / "env.json"
+    if env_file.is_file() and json.loads(env_file.read_text()) != env:
+        raise InputError("this results folder holds episodes run under another environment config; use another "
+                         "--out", file=str(env_file))
+    env_file.write_text(json.dumps(env, indent=2) + "\n")
     root = Path(root or Path.cwd())
     by_count: dict[int, list[Path]] = {}
     for p in sorted(scenario_paths):
@@ -57,7 +69,8 @@ def run_benchmark(scenario_paths: list[Path], algos: list[str], out_dir, workers
                         progress(len(paths[k:k + chunk]))
                 else:
                     results[done] = None  # filled in below, in its place
-                    jobs.append((done, (algo, ALGORITHMS[algo], [str(p) for p in paths[k:k + chunk]], str(root))))
+                    jobs.append((done, (algo, ALGORITHMS[algo], [str(p) for p in paths[k:k + chunk]], str(root),
+                                        env)))
     if jobs:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
             for (done, _), recs in zip(jobs, pool.map(_job, [a for _, a in jobs])):

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from marine_marl.env.config import EnvConfig
 from marine_marl.evaluation.records import write_episode
 from marine_marl.evaluation.runner import Episode, run_episode
 from marine_marl.scenario import load_scenario
@@ -47,13 +48,14 @@ def encounter_times(ep: Episode, ts: int = 1, course_change_deg: float = 5.0, sp
 
 
 def reproduce(out_dir, policy: str = "policies/ppo_gru.pt", scenarios_dir: str | Path = "scenarios",
-              seed: int = 0) -> dict:
-    """Run the seven scenarios with the own ship driven by ``policy``; write OUT/FIG/ records, OUT/FIG.png figures
-    and return the Table 3 encounter times beside the paper's."""
+              seed: int = 0, config: EnvConfig | None = None) -> dict:
+    """Run the seven scenarios with the own ship driven by ``policy`` (in an env of ``config``); write OUT/FIG/
+    records, OUT/FIG.png figures and return the Table 3 encounter times beside the paper's."""
     out = Path(out_dir)
     rows = {}
     for fig, name in FIGURES.items():
-        ep = run_episode(load_scenario(Path(scenarios_dir) / f"{name}.yaml"), {"os": f"policy:{policy}"}, seed=seed)
+        ep = run_episode(load_scenario(Path(scenarios_dir) / f"{name}.yaml"), {"os": f"policy:{policy}"}, seed=seed,
+                         config=config)
         metrics = write_episode(ep, out / fig)
         (out / f"{fig}.png").write_bytes((out / fig / "episode.png").read_bytes())
         rows[name] = {"figure": fig, "outcome": metrics["ships"]["os"]["outcome"],
