@@ -36,3 +36,19 @@ class ScenarioError(MarineMarlError):
 
 class ChartError(InputError):
     """A chart (GeoJSON map) that is missing or malformed."""
+
+
+def read_yaml_mapping(path, what: str) -> dict:
+    """The mapping a small YAML config file holds (empty file: {}); an InputError naming the file when it cannot be
+    read or parsed, or holds something else. ``what`` names the kind of file in the message."""
+    from pathlib import Path
+
+    import yaml
+
+    try:
+        doc = yaml.safe_load(Path(path).read_text()) or {}
+    except (OSError, yaml.YAMLError) as e:
+        raise InputError(f"cannot read the {what}: {e}", file=str(path)) from None
+    if not isinstance(doc, dict):
+        raise InputError(f"the {what} must be a mapping of settings", file=str(path))
+    return doc

@@ -8,14 +8,14 @@ from tqdm import tqdm
 from marine_marl.errors import InputError
 
 
-def _env(path):
+def _read_env(ctx, param, path):
     """The EnvConfig of an ``--env`` file, or None for the defaults."""
     from marine_marl.env.config import read_env_config
 
     return None if path is None else read_env_config(path)
 
 
-env_option = click.option("--env", "env_path", type=click.Path(dir_okay=False, exists=True),
+env_option = click.option("--env", "env", type=click.Path(dir_okay=False, exists=True), callback=_read_env,
                           help="YAML file of environment settings (EnvConfig fields, e.g. 'speed_authority: "
                                "action_area'); default: those of docs/model.md.")
 
@@ -37,7 +37,7 @@ def _agents(specs) -> dict[str, str]:
 @click.option("--seed", default=0, show_default=True, help="Seed of the sea state.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Folder for the records.")
 @env_option
-def run(scenario_path, agents, seed, out_dir, env_path):
+def run(scenario_path, agents, seed, out_dir, env):
     """Run one episode; write metrics.json, trajectory.csv, trajectory.geojson and episode.png into OUT."""
     from marine_marl.evaluation.records import write_episode
     from marine_marl.evaluation.runner import run_episode
@@ -45,7 +45,7 @@ def run(scenario_path, agents, seed, out_dir, env_path):
 
     sc = load_scenario(scenario_path)
     with tqdm(total=sc.max_steps, desc=sc.name, unit="step", leave=False) as bar:
-        ep = run_episode(sc, _agents(agents), seed=seed, config=_env(env_path), progress=bar.update)
+        ep = run_episode(sc, _agents(agents), seed=seed, config=env, progress=bar.update)
     metrics = write_episode(ep, out_dir)
     for sid, m in metrics["ships"].items():
         verdicts = ", ".join(f"{o}: {r['encounter']['type']} {r['encounter']['verdict']}"
@@ -69,7 +69,7 @@ def run(scenario_path, agents, seed, out_dir, env_path):
               help="Held-out evaluation waters, or the training waters (for comparison).")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
 @env_option
-def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, env_path):
+def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, env):
     """Success of an own-ship controller in held-out generated waters with 2, 4 and 6 TSs."""
     import json
 
@@ -78,7 +78,7 @@ def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, env_path):
     agents = _agents([spec])
     if set(agents) != {"os"}:
         raise InputError(f"--agent {spec!r}: evaluation drives the own ship, os=CONTROLLER")
-    res = evaluate_heldout(agents["os"], n_waters, tuple(ts_counts), seed0, config=_env(env_path), purpose=purpose)
+    res = evaluate_heldout(agents["os"], n_waters, tuple(ts_counts), seed0, config=env, purpose=purpose)
     if as_json:
         click.echo(json.dumps(res, indent=2))
         return
@@ -96,7 +96,7 @@ def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, env_path):
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Results folder.")
 @env_option
-def benchmark(algos, set_name, workers, as_json, out_dir, env_path):
+def benchmark(algos, set_name, workers, as_json, out_dir, env):
     """Every algorithm on every scenario of a set (§4.4): Table 7 as Markdown, CSV and JSON, and Fig. 13."""
     import json
     from pathlib import Path
@@ -112,7 +112,7 @@ def benchmark(algos, set_name, workers, as_json, out_dir, env_path):
         raise InputError(f"no scenario files in {folder}", key="--set")
     names = list(algos) or list(ALGORITHMS)
     with tqdm(total=len(paths) * len(names), desc="benchmark", unit="episode") as bar:
-        records = run_benchmark(paths, names, out_dir, workers=workers, progress=bar.update, config=_env(env_path))
+        records = run_benchmark(paths, names, out_dir, workers=workers, progress=bar.update, config=env)
     table = summarise(records)
     write_results(table, out_dir)
     click.echo(json.dumps(table, indent=2) if as_json else table7_markdown(table))
@@ -124,7 +124,7 @@ def benchmark(algos, set_name, workers, as_json, out_dir, env_path):
               help="The own ship's trained policy.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Results folder.")
 @env_option
-def reproduce(policy, out_dir, env_path):
+def reproduce(policy, out_dir, env):
     """The verification experiments of §4.3: Figs. 9-12 and the Table 3 encounter times beside the paper's."""
     import json
     from pathlib import Path
@@ -132,7 +132,7 @@ def reproduce(policy, out_dir, env_path):
     from marine_marl.evaluation.reproduce import reproduce as run_all
     from marine_marl.evaluation.reproduce import reproduction_markdown
 
-    rows = run_all(out_dir, policy, config=_env(env_path))
+    rows = run_all(out_dir, policy, config=env)
     table = reproduction_markdown(rows)
     Path(out_dir, "reproduction.md").write_text(table)
     Path(out_dir, "reproduction.json").write_text(json.dumps(rows, indent=2) + "\n")

@@ -6,22 +6,17 @@ from pathlib import Path
 
 import click
 
-from marine_marl.errors import InputError
+from marine_marl.errors import InputError, read_yaml_mapping
 
 ALGOS = ("ppo-gru", "ppo-lstm", "ppo-mlp", "ddpg")
 
 
 def _read_config(path) -> tuple[dict, dict]:
     """A training config file: ``waters`` (TrainingWatersConfig fields) and ``learner`` (PPO or DDPG settings)."""
-    import yaml
-
     if path is None:
         return {}, {}
-    try:
-        doc = yaml.safe_load(Path(path).read_text()) or {}
-    except (OSError, yaml.YAMLError) as e:
-        raise InputError(f"cannot read the training config: {e}", file=str(path)) from None
-    if not isinstance(doc, dict) or set(doc) - {"waters", "learner"}:
+    doc = read_yaml_mapping(path, "training config")
+    if set(doc) - {"waters", "learner"}:
         raise InputError("a training config has the keys 'waters' and 'learner' only", file=str(path))
     return doc.get("waters") or {}, doc.get("learner") or {}
 

@@ -7,12 +7,11 @@ commands take them from a YAML file with ``--env FILE`` (``read_env_config``).
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from marine_marl.errors import InputError
+from marine_marl.errors import InputError, read_yaml_mapping
 from marine_marl.rewards.terms import RewardConfig
 from marine_marl.sensing.action_area import ActionAreaConfig
 from marine_marl.sensing.encounter import EncounterConfig
@@ -64,15 +63,7 @@ def env_config(**overrides) -> EnvConfig:
 def read_env_config(path) -> EnvConfig:
     """EnvConfig from a YAML file of its fields (e.g. ``speed_authority: action_area``); an InputError names the file
     and the key."""
-    import yaml
-
     try:
-        doc = yaml.safe_load(Path(path).read_text()) or {}
-    except (OSError, yaml.YAMLError) as e:
-        raise InputError(f"cannot read the environment config: {e}", file=str(path)) from None
-    if not isinstance(doc, dict):
-        raise InputError("an environment config is a mapping of EnvConfig fields", file=str(path))
-    try:
-        return env_config(**doc)
+        return env_config(**read_yaml_mapping(path, "environment config"))
     except InputError as e:
         raise InputError(e.problem, file=str(path), key=e.key) from None

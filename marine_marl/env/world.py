@@ -45,6 +45,11 @@ class Outcome:
     NAMES = ("running", "goal", "collision", "grounding", "timeout")
 
 
+def _sin_cos(angle) -> np.ndarray:
+    """(2, ...) sine and cosine of ``angle`` (rad), for circular means."""
+    return np.stack([np.sin(angle), np.cos(angle)])
+
+
 @dataclass(eq=False)
 class StepResult:
     obs: np.ndarray  # (B, N, n_lines + 5)
@@ -158,7 +163,7 @@ class World:
         self.command = np.stack([np.zeros((B, N)), self.start_speed_kn], axis=-1)  # [rudder deg, speed kn]
         self.enc_state = EncounterState.zeros(B, N)
         self.report = EncounterReport.empty(B, N)
-        self._heading_log = np.zeros((self._course_steps, B, N))  # the last headings, for the course the rules judge
+        self._heading_log = np.zeros((self._course_steps, 2, B, N))  # sin, cos of the last headings: the course
         self._log_i = 0
         self.collided = np.zeros((B, N), bool)
         self.needs_reset = np.zeros(B, bool)
@@ -188,7 +193,7 @@ class World:
         self.command[envs, :, 0] = 0.0
         self.command[envs, :, 1] = self.start_speed_kn[envs]
         self.enc_state.reset(envs)
-        self._heading_log[:, envs] = wrap_pi(self.start_heading[envs])
+        self._heading_log[:, :, envs] = _sin_cos(wrap_pi(self.start_heading[envs]))
         self.collided[envs] = False
         for controller, _ in self.controllers:
             controller.reset((self.n_envs, self.n_ships), envs)
@@ -352,9 +357,10 @@ class World:
         that a ship yawing to and fro about a steady course keeps it (Rule 17) and is judged by it (Rules 13-15)."""
         if self._course_steps == 1:
             return self.heading
-        self._heading_log[self._log_i % self._course_steps] = self.heading
+        self._heading_log[self._log_i % self._course_steps] = _sin_cos(self.heading)
         self._log_i += 1
-        return np.arctan2(np.sin(self._heading_log).sum(axis=0), np.cos(self._heading_log).sum(axis=0))
+        sin, cos = self._heading_log.sum(axis=0)
+        return np.arctan2(sin, cos)
 
     def _enter(self, b: int, i: int, start, goal, speed_kn: float) -> None:
         """TS i of env b enters at ``start`` (nm), heading for ``goal`` at ``speed_kn``, its encounters forgotten:
@@ -370,7 +376,7 @@ class World:
         self.hold_heading[b, i], self.hold_speed_kn[b, i] = psi, speed_kn
         self.command[b, i] = 0.0, speed_kn
         self.enc_state.encounter[b, i, :] = self.enc_state.encounter[b, :, i] = Encounter.NONE
-        self._heading_log[:, b, i] = psi
+        self._heading_log[:, :, b, i] = _sin_cos(psi)
         self.active[b, i], self.outcome[b, i] = True, Outcome.RUNNING
 
     # --- what agents and controllers see ----------------------------------------------------------------------------
