@@ -144,3 +144,16 @@ def test_ships_come_from_the_benchmark_seed_space(index, scenarios):
         sc = scenarios[(w["name"], 4)]
         ships, _ = place_ships(sc.chart(), w["seed"], 4, "benchmark", GeneratorConfig(), os_controller="colregs")
         assert [s.model_dump() for s in ships] == [s.model_dump() for s in sc.ships]
+
+
+def test_training_windows_share_no_coast_with_the_benchmark(index):
+    training = json.loads((ROOT / "maps" / "training" / "index.json").read_text())
+    assert training["purpose"] == "train" and len(training["waters"]) == 100
+    assert sorted(p.stem for p in (ROOT / "maps" / "training").glob("*.geojson")) == \
+        sorted(w["name"] for w in training["waters"])
+    bench = [(w["origin"]["lat"], w["origin"]["lon"]) for w in index]
+    for w in training["waters"]:
+        centre = (w["origin"]["lat"], w["origin"]["lon"])
+        assert min(_km(centre, c) for c in bench) >= MIN_SEPARATION_KM, w["name"]
+        assert not any(shapely.box(*w["bbox"]).intersects(shapely.box(*b)) for b in VERIFICATION.values())
+        assert w["scenarios"] == [] and w["name"].startswith("t")

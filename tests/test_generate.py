@@ -12,6 +12,7 @@ from pydantic import ValidationError
 
 from marine_marl.cli import main
 from marine_marl.env.training import TrainingWatersConfig, training_env
+from marine_marl.errors import InputError
 from marine_marl.scenario import generate as gen
 from marine_marl.scenario import load_scenario
 from marine_marl.scenario.generate import (
@@ -276,3 +277,42 @@ def test_training_waters_place_traffic_on_the_own_ships_present_course():
             assert t > 0 and miss < 1e-3 and 14.0 * t <= w.d_goal[b, own]
             met += 1
     assert met >= 2, met
+
+
+def test_training_waters_can_start_each_episode_from_a_new_placement():
+    def starts(env, seed):
+        env.reset(seed)
+        return env.world.pos.copy(), env.world.goal.copy()
+
+    fixed = training_env(TrainingWatersConfig(n_envs=3, ts_counts=(2,)), seed=0)
+    assert np.array_equal(starts(fixed, 0)[0], starts(fixed, 1)[0])  # the paper's: one start per waters
+    env = training_env(TrainingWatersConfig(n_envs=3, ts_counts=(2,), new_ships=True), seed=0)
+    w = env.world
+    (p0, g0), (p1, _) = starts(env, 0), starts(env, 1)
+    assert np.array_equal(starts(env, 0)[0], p0)  # drawn from the env's stream: the same seed, the same ships
+    assert (np.hypot(*(p0 - p1).transpose(2, 0, 1)) > 0.1).all()  # every ship somewhere else
+    for b in range(w.n_envs):
+        chart = w.charts[w.chart_id[b]]  # the env's own waters, kept
+        assert w.chart_id[b] == b and (chart.distance_to_land(p0[b, :, 0], p0[b, :, 1]) > 0).all()
+    starts(env, 0)
+    w.needs_reset[1] = True  # env 1's episode ended: the next step restarts it, with new ships
+    env.step(np.zeros((3, 2), np.float32))
+    assert (np.hypot(*(w.pos[1] - p0[1]).T) > 0.1).all() and np.array_equal(w.goal[1], w._scenario_goal[1])
+    assert not np.array_equal(w.goal[1], g0[1])
+
+
+def test_training_waters_can_be_windows_of_real_shoreline(tmp_path):
+    folder = Path(__file__).resolve().parent.parent / "maps" / "training"
+    env = training_env(TrainingWatersConfig(n_envs=4, ts_counts=(3,), chart_share=1.0, chart_waters=str(folder)), 0)
+    windows = {w["name"] for w in json.loads((folder / "index.json").read_text())["waters"]}
+    for sc in env.world.scenarios:
+        chart = sc.chart()
+        assert chart.name in windows and Path(chart.source).parent == folder  # a window of real shoreline
+        assert [s.id for s in sc.ships] == ["os", "ts1", "ts2", "ts3"]
+        starts = np.array([s.start for s in sc.ships])
+        assert (chart.distance_to_land(starts[:, 0], starts[:, 1]) > 0.25).all()
+    generated = training_env(TrainingWatersConfig(n_envs=4, ts_counts=(3,)), seed=0)
+    assert all(sc.name.startswith("gen_train_") for sc in generated.world.scenarios)
+    with pytest.raises(InputError) as e:
+        training_env(TrainingWatersConfig(n_envs=2, chart_share=0.5, chart_waters=str(tmp_path)), seed=0)
+    assert str(tmp_path / "index.json") in str(e.value) and "waters.chart_waters" in str(e.value)

@@ -1,7 +1,8 @@
 """The training environment of §4.2 (Fig. 7): many generated restricted waters stepped together, the own ship
 learning, target ships scripted, a new random goal on each arrival, collisions ending the episode, 1000 steps.
 With ``ts_arrival_s`` the TSs are traffic that keeps coming all episode long instead of meeting the OS on its first
-route only (docs/model.md, "Traffic").
+route only (docs/model.md, "Traffic"). With ``new_ships`` every episode starts from a fresh placement of the ships in
+the env's waters (docs/model.md, "Episode starts").
 
 Every environment of the batch holds its own waters (seed ``seed * n_envs + b`` of the "train" purpose, never the
 evaluation waters) and its own number of TSs, drawn from ``ts_counts``.
@@ -9,12 +10,19 @@ evaluation waters) and its own number of TSs, drawn from ``ts_counts``.
 
 from __future__ import annotations
 
+import functools
+import json
+from pathlib import Path
+
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.vector import OwnShipVecEnv
-from marine_marl.scenario.generate import GeneratorConfig, GoalConfig, generate_scenario, meet_again, sample_goal
+from marine_marl.errors import InputError
+from marine_marl.geo.chart import Chart
+from marine_marl.scenario.generate import (GenerationError, GeneratorConfig, GoalConfig, generate_scenario, meet_again,
+                                          place_ships, sample_goal, scenario_in)
 
 
 class TrainingWatersConfig(BaseModel):
@@ -30,12 +38,27 @@ class TrainingWatersConfig(BaseModel):
                                        "that comes and goes (``World.ts_placer``), each offstage TS entering after "
                                        "this long on average, on a collision course with the OS's present motion "
                                        "(``meet_again``), and leaving once its encounter is over.")
+    chart_share: float = Field(0.0, ge=0.0, le=1.0, description="Share of the environments whose waters are "
+                               "windows of real shoreline from ``chart_waters`` (each env draws one) instead of "
+                               "generated waters (docs/model.md, \"Chart-derived training waters\").")
+    chart_waters: str = Field("maps/training", description="Folder of the chart-derived training windows "
+                              "(``index.json`` and a GeoJSON per window; ``maps/build_benchmark_waters.py "
+                              "--training``), relative to the working directory.")
+    new_ships: bool = Field(False, description="Each episode starts from a fresh placement of the OS and its TSs "
+                            "in the env's waters (``place_ships``, drawn from the env's stream), instead of the "
+                            "same start, goal and TSs every episode (docs/model.md, \"Episode starts\").")
 
 
 def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
     rng = np.random.default_rng(np.random.SeedSequence([seed, 7]))
     counts = rng.choice(cfg.ts_counts, cfg.n_envs)
     scenarios = [generate_scenario(seed * cfg.n_envs + b, int(n), "train", cfg.generator) for b, n in enumerate(counts)]
+    if cfg.chart_share > 0.0:  # some envs on real shoreline instead: a window each, ships in the "train" seed space
+        windows = _chart_windows(cfg.chart_waters)
+        pick = rng.integers(len(windows), size=cfg.n_envs)
+        for b in np.flatnonzero(rng.random(cfg.n_envs) < cfg.chart_share):
+            chart, origin = windows[pick[b]]()
+            scenarios[b] = scenario_in(chart, origin, seed * cfg.n_envs + b, int(counts[b]), "train", cfg.generator)
     env = OwnShipVecEnv(scenarios, cfg.env, goal_sampler=None)
     charts, chart_id = env.world.charts, env.world.chart_id
     env.world.goal_sampler = lambda b, i, pos, g: sample_goal(charts[chart_id[b]], pos, g, cfg.goal)
@@ -50,7 +73,34 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
                               _traffic(w, b, i), cfg.generator)
 
         env.world.ts_placer = placer
+    if cfg.new_ships:
+
+        def ship_placer(b, w):
+            try:
+                return place_ships(charts[chart_id[b]], int(w.rng[b].integers(2**31)), int(counts[b]), "train",
+                                   cfg.generator).ships
+            except GenerationError:  # rare: keep the placement the env had
+                return None
+
+        env.world.ship_placer = ship_placer
     return env
+
+
+def _chart_windows(folder: str) -> list:
+    """The windows listed in ``folder/index.json``, each a loader of (Chart, origin), the charts read once."""
+    index = Path(folder) / "index.json"
+    try:
+        waters = json.loads(index.read_text())["waters"]
+    except (OSError, ValueError, KeyError) as e:
+        raise InputError(f"cannot read the chart-derived training windows: {e}", file=str(index),
+                         key="waters.chart_waters") from None
+    return [functools.partial(_chart, str(Path(folder) / f"{w['name']}.geojson"), w["origin"]["lat"],
+                              w["origin"]["lon"]) for w in waters]
+
+
+@functools.lru_cache(maxsize=None)
+def _chart(path: str, lat: float, lon: float) -> tuple[Chart, tuple[float, float]]:
+    return Chart.from_geojson(path, (lat, lon)), (lat, lon)
 
 
 def _traffic(w, b: int, i: int) -> list:

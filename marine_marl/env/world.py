@@ -70,6 +70,9 @@ class World:
     whose own ship sails asks for a track and enters on it (None: it stays offstage); a TS leaves once its encounter
     with the own ship is over (past the CPA and outside the own ship's action area), at or past its goal, or when it
     ends (land, another TS).
+    ``ship_placer(b, world) -> list[Ship] | None``, when set, places env b's ships afresh at every start of an episode
+    (the training waters' ``new_ships``): start, heading, speed, goal and route of each of its ships, in their order
+    (their vessels and controllers stay the scenario's); None keeps the placement it had.
     """
 
     def __init__(self, scenarios: Sequence[Scenario], config: EnvConfig | None = None, goal_sampler=None):
@@ -135,6 +138,7 @@ class World:
         self._is_own[np.arange(B), self.own] = True
         self.goal_sampler = goal_sampler
         self.ts_placer = None
+        self.ship_placer = None
         self._scenario_goal, self._scenario_route = self.goal.copy(), self.route.copy()
         self._env_idx, self._ship_idx = np.indices((B, N))
         self._threads = B >= cfg.threads_min_envs
@@ -151,9 +155,7 @@ class World:
         seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(self._seed).spawn(B)]
         self.weather = np.vstack([weather_array(sc.disturbances, 1, seed=sd)
                                   for sc, sd in zip(self.scenarios, seeds)])
-        self.state = ShipState.create(B, N, x=self.start[..., 0] * NM, y=self.start[..., 1] * NM,
-                                      psi=wrap_pi(self.start_heading), u=kn_to_ms(self.start_speed_kn))
-        self._initial_state = self.state.data.copy()
+        self.state = ShipState.create(B, N)  # filled in by _restart
         self.t = 0.0
         self.steps = np.zeros(B, np.int64)
         self.active = self.real.copy()
@@ -178,8 +180,16 @@ class World:
         return self.observations()
 
     def _restart(self, envs: np.ndarray) -> None:
-        """Put the environments selected by ``envs`` (B,) back at their scenario's start."""
-        self.state.data[envs] = self._initial_state[envs]
+        """Put the environments selected by ``envs`` (B,) back at their scenario's start (or, with ``ship_placer``, at
+        a new one)."""
+        if self.ship_placer is not None:
+            for b in np.flatnonzero(envs):
+                ships = self.ship_placer(b, self)
+                if ships is not None:
+                    self._place(b, ships)
+        self.state.data[envs] = ShipState.create(
+            int(envs.sum()), self.n_ships, x=self.start[envs, :, 0] * NM, y=self.start[envs, :, 1] * NM,
+            psi=wrap_pi(self.start_heading[envs]), u=kn_to_ms(self.start_speed_kn[envs])).data
         self.steps[envs] = 0
         self.goal_steps[envs] = 0
         self.goals_reached[envs] = 0
@@ -361,6 +371,20 @@ class World:
         self._log_i += 1
         sin, cos = self._heading_log.sum(axis=0)
         return np.arctan2(sin, cos)
+
+    def _place(self, b: int, ships: Sequence) -> None:
+        """Env b's ships start from ``ships`` (one per real ship, in order); a padded slot copies the last, as in
+        ``__init__``."""
+        n, k = int(self.real[b].sum()), self.route.shape[2]
+        if len(ships) != n or any(len(s.route) > k for s in ships):
+            raise ValueError(f"ship_placer gave {len(ships)} ships for env {b}'s {n}, or a route over {k} points")
+        for i in range(self.n_ships):
+            s = ships[min(i, n - 1)]
+            self.start[b, i] = s.start
+            self.start_heading[b, i], self.start_speed_kn[b, i] = np.radians(s.heading_deg), s.speed_kn
+            self._scenario_goal[b, i] = s.goal
+            self._scenario_route[b, i] = [*s.route, *[s.goal] * (k - len(s.route))]
+            self.route_len[b, i] = len(s.route)
 
     def _enter(self, b: int, i: int, start, goal, speed_kn: float) -> None:
         """TS i of env b enters at ``start`` (nm), heading for ``goal`` at ``speed_kn``, its encounters forgotten:

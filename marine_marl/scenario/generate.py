@@ -608,13 +608,22 @@ def generate_scenario(seed: int, n_ts: int, purpose: Purpose = "train",
     if n_ts < 0:
         raise ValueError(f"n_ts must be >= 0, got {n_ts}")
     chart, kinds = _waters(int(seed), purpose, cfg.waters)
+    return scenario_in(chart, cfg.waters.origin, seed, n_ts, purpose, cfg, name=f"gen_{purpose}_{seed}_ts{n_ts}",
+                       about=f"Generated restricted waters ({purpose} seed {seed}: {kinds}")
+
+
+def scenario_in(chart: Chart, origin: tuple[float, float], seed: int, n_ts: int, purpose: Purpose = "train",
+                cfg: GeneratorConfig | None = None, name: str | None = None, about: str | None = None) -> Scenario:
+    """A scenario in ``chart`` (its local plane at ``origin`` = (lat, lon)) with the ships ``place_ships`` draws for
+    (purpose, seed), the chart attached; ``about`` opens the description."""
+    cfg = cfg or GeneratorConfig()
     ships, encounters = place_ships(chart, seed, n_ts, purpose, cfg)
     own = ships[0]
     blocked = "" if chart.segment_clear(own.start, own.goal) else ", straight route blocked"
-    sc = Scenario(name=f"gen_{purpose}_{seed}_ts{n_ts}",
-                  description=f"Generated restricted waters ({purpose} seed {seed}: {kinds}{blocked}); "
+    sc = Scenario(name=name or f"{chart.name}_{purpose}_{seed}_ts{n_ts}",
+                  description=f"{about or f'Chart {chart.name} ({purpose} seed {seed}'}{blocked}); "
                               f"{n_ts} TSs: {', '.join(encounters) or 'none'}",
-                  origin=Origin(lat=cfg.waters.origin[0], lon=cfg.waters.origin[1]),
+                  origin=Origin(lat=origin[0], lon=origin[1]),
                   disturbances=Disturbances.table2() if cfg.weather else Disturbances(),
                   ships=ships)
     sc._chart = chart
