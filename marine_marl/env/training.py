@@ -10,7 +10,6 @@ evaluation waters) and its own number of TSs, drawn from ``ts_counts``.
 
 from __future__ import annotations
 
-import functools
 import json
 from pathlib import Path
 
@@ -52,13 +51,20 @@ class TrainingWatersConfig(BaseModel):
 def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
     rng = np.random.default_rng(np.random.SeedSequence([seed, 7]))
     counts = rng.choice(cfg.ts_counts, cfg.n_envs)
-    scenarios = [generate_scenario(seed * cfg.n_envs + b, int(n), "train", cfg.generator) for b, n in enumerate(counts)]
+    on_chart, windows, read = np.zeros(cfg.n_envs, bool), [], {}
     if cfg.chart_share > 0.0:  # some envs on real shoreline instead: a window each, ships in the "train" seed space
         windows = _chart_windows(cfg.chart_waters)
         pick = rng.integers(len(windows), size=cfg.n_envs)
-        for b in np.flatnonzero(rng.random(cfg.n_envs) < cfg.chart_share):
-            chart, origin = windows[pick[b]]()
-            scenarios[b] = scenario_in(chart, origin, seed * cfg.n_envs + b, int(counts[b]), "train", cfg.generator)
+        on_chart = rng.random(cfg.n_envs) < cfg.chart_share
+    scenarios = []
+    for b, n in enumerate(counts):
+        if on_chart[b]:
+            path, origin = windows[pick[b]]
+            if path not in read:  # a window's chart is read once and shared by its envs
+                read[path] = Chart.from_geojson(path, origin)
+            scenarios.append(scenario_in(read[path], origin, seed * cfg.n_envs + b, int(n), "train", cfg.generator))
+        else:
+            scenarios.append(generate_scenario(seed * cfg.n_envs + b, int(n), "train", cfg.generator))
     env = OwnShipVecEnv(scenarios, cfg.env, goal_sampler=None)
     charts, chart_id = env.world.charts, env.world.chart_id
     env.world.goal_sampler = lambda b, i, pos, g: sample_goal(charts[chart_id[b]], pos, g, cfg.goal)
@@ -86,21 +92,15 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
     return env
 
 
-def _chart_windows(folder: str) -> list:
-    """The windows listed in ``folder/index.json``, each a loader of (Chart, origin), the charts read once."""
+def _chart_windows(folder: str) -> list[tuple[Path, tuple[float, float]]]:
+    """The windows listed in ``folder/index.json``: (chart file, origin (lat, lon))."""
     index = Path(folder) / "index.json"
     try:
         waters = json.loads(index.read_text())["waters"]
-    except (OSError, ValueError, KeyError) as e:
+        return [(Path(folder) / f"{w['name']}.geojson", (w["origin"]["lat"], w["origin"]["lon"])) for w in waters]
+    except (OSError, ValueError, KeyError, TypeError) as e:
         raise InputError(f"cannot read the chart-derived training windows: {e}", file=str(index),
                          key="waters.chart_waters") from None
-    return [functools.partial(_chart, str(Path(folder) / f"{w['name']}.geojson"), w["origin"]["lat"],
-                              w["origin"]["lon"]) for w in waters]
-
-
-@functools.lru_cache(maxsize=None)
-def _chart(path: str, lat: float, lon: float) -> tuple[Chart, tuple[float, float]]:
-    return Chart.from_geojson(path, (lat, lon)), (lat, lon)
 
 
 def _traffic(w, b: int, i: int) -> list:

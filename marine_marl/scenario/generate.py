@@ -617,11 +617,13 @@ def scenario_in(chart: Chart, origin: tuple[float, float], seed: int, n_ts: int,
     """A scenario in ``chart`` (its local plane at ``origin`` = (lat, lon)) with the ships ``place_ships`` draws for
     (purpose, seed), the chart attached; ``about`` opens the description."""
     cfg = cfg or GeneratorConfig()
+    name = name or f"{chart.name}_{purpose}_{seed}_ts{n_ts}"
+    about = about or f"Chart {chart.name} ({purpose} seed {seed}"
     ships, encounters = place_ships(chart, seed, n_ts, purpose, cfg)
     own = ships[0]
     blocked = "" if chart.segment_clear(own.start, own.goal) else ", straight route blocked"
-    sc = Scenario(name=name or f"{chart.name}_{purpose}_{seed}_ts{n_ts}",
-                  description=f"{about or f'Chart {chart.name} ({purpose} seed {seed}'}{blocked}); "
+    sc = Scenario(name=name,
+                  description=f"{about}{blocked}); "
                               f"{n_ts} TSs: {', '.join(encounters) or 'none'}",
                   origin=Origin(lat=origin[0], lon=origin[1]),
                   disturbances=Disturbances.table2() if cfg.weather else Disturbances(),
