@@ -121,6 +121,24 @@ def _own_ship_and_crossing_ts(os_heading, ts_start, ts_heading):
         "controller: constant}\n")
 
 
+@pytest.mark.parametrize("ts_heading, want_closing, want_across", [(180.0, 24.0, 0.0), (270.0, 14.0, -10.0),
+                                                                   (90.0, 14.0, 10.0)])
+def test_radar_contacts_give_the_ts_velocity_along_and_across_its_line(ts_heading, want_closing, want_across):
+    # OS north at 14 kn, a 10 kn TS 2 nm dead ahead: head-on it closes at 24 kn; crossing it closes at the OS's
+    # 14 kn and moves across the bow at 10 kn, to port (counter-clockwise, -) heading west, to starboard heading east
+    sc = _own_ship_and_crossing_ts(0.0, (0.0, 2.0), ts_heading)
+    env = marine_marl.parallel_env(sc, contacts=True)
+    obs = env.reset(seed=0)[0]["os"]
+    n = env.world.n_lines
+    assert obs.shape == (n + 5 + 3 * n,) and env.observation_space("os").contains(obs)
+    np.testing.assert_array_equal(obs[:n + 5], env.world.observations(contacts=False)[0, 0].astype(obs.dtype))
+    flag, closing, across = obs[n + 5:].reshape(3, n)
+    assert flag.tolist() == [1.0] + [0.0] * (n - 1)  # line 0 alone sees the TS; the others see nothing
+    assert closing[0] == pytest.approx(want_closing, abs=1e-3) and across[0] == pytest.approx(want_across, abs=1e-3)
+    assert not closing[1:].any() and not across[1:].any()
+    assert env.world.layout().name == "marine_marl.obs.v1+contacts:37"
+
+
 @pytest.mark.parametrize("ts_side, authority, want", [(-1, "duty", 14.0), (-1, "action_area", 20.0),
                                                       (1, "duty", 20.0)])
 def test_speed_authority_in_the_action_area(ts_side, authority, want):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from marine_marl.env import World
+from marine_marl.env.config import EnvConfig
 from marine_marl.evaluation.runner import run_episode
 from marine_marl.learning.checkpoint import Policy
 from marine_marl.scenario import load_scenario
@@ -102,3 +103,32 @@ def test_shift_speed_moves_only_the_speed_mean_and_spread(tmp_path):
     np.testing.assert_allclose(ck_dst["weights"]["log_std"].exp().numpy(),
                                [ck_src["weights"]["log_std"].exp()[0].item(), 0.25], rtol=1e-6)
     assert ck_dst["train_state"]["optimizer"]["state"].keys() == ck_src["train_state"]["optimizer"]["state"].keys()
+
+
+def test_add_contacts_widens_the_network_without_changing_its_actions(tmp_path):
+    import torch
+
+    from marine_marl.learning.checkpoint import build_net, load_checkpoint, saved_config
+
+    script = _script("add_contacts")
+    src, dst = ROOT / "policies/ppo_gru.pt", tmp_path / "checkpoint.pt"
+    scenario = ROOT / "scenarios/table3_head_on.yaml"
+    script.add_contacts(src, dst, scenario)
+    ck = load_checkpoint(dst)
+    assert ck["layout"].name == "marine_marl.obs.v1+contacts:37" and ck["layout"].obs_dim == 42 + 3 * 37
+    # zero weights from the contacts: the same actions but for float32 rounding, over a whole run
+    assert script.largest_difference(src, dst, scenario) < 1e-4
+    # both drive as `policy:` in an env without contacts (the world adds them to the view for the wide one) and in
+    # one with them (the narrow one reads its leading columns)
+    for config in ({}, {"contacts": True}):
+        for path in (src, dst):
+            ep = run_episode(load_scenario(scenario), {"os": f"policy:{path}"}, config=EnvConfig(**config))
+            assert ep.outcome[0] == "goal"
+    # Adam's moments widened with the weights: the learner steps with them
+    net = build_net("ppo-gru", saved_config(ck, dst), ck["layout"])
+    net.load_state_dict(ck["weights"])
+    adam = torch.optim.Adam(net.parameters())
+    adam.load_state_dict(ck["train_state"]["optimizer"])
+    for p in net.parameters():
+        p.grad = torch.ones_like(p)
+    adam.step()  # a moment of the wrong shape would raise here

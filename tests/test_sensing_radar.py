@@ -86,7 +86,7 @@ def one_ship(grid, pos, heading_deg, others=(), active=None):
     h = np.zeros(p.shape[:2])
     h[0, 0] = np.deg2rad(heading_deg)
     act = np.ones(p.shape[:2], bool) if active is None else np.array([active])
-    lengths, hit = cast_radar(grid, 0, p, h, act, CFG)
+    lengths, hit, _ = cast_radar(grid, 0, p, h, act, CFG)
     return lengths[0, 0], hit[0, 0]
 
 
@@ -160,17 +160,24 @@ def test_ended_ships_are_invisible_and_blind():
     lengths, hit = one_ship(grid, (0.0, 0.0), 0.0, others=[(0.0, 1.0)], active=[True, False])
     assert (hit == RadarHit.NONE).all() and (lengths == CFG.range_nm).all()
     p = np.array([[[0.0, 0.0], [0.0, 1.0]]])
-    lengths, hit = cast_radar(grid, 0, p, np.zeros((1, 2)), np.array([[False, True]]), CFG)
+    lengths, hit, ship = cast_radar(grid, 0, p, np.zeros((1, 2)), np.array([[False, True]]), CFG)
     assert (lengths[0, 0] == CFG.range_nm).all() and (hit[0, 0] == RadarHit.NONE).all()
     assert (hit[0, 1] == RadarHit.NONE).all()  # ship 1 does not see the ended ship 0
+    assert (ship == -1).all()
 
 
-def test_a_ship_hides_the_shore_behind_it():
+def test_a_ship_hides_the_shore_behind_it_and_each_line_names_the_ship_it_sees():
     shore = np.array([[-10.0, 2.0, 10.0, 2.0]])
-    lengths, hit = one_ship(SegmentGrid.build(np.vstack([shore, FAR_BOX]), 0.25), (0.0, 0.0), 0.0,
-                            others=[(0.0, 1.0)])
+    grid = SegmentGrid.build(np.vstack([shore, FAR_BOX]), 0.25)
+    lengths, hit = one_ship(grid, (0.0, 0.0), 0.0, others=[(0.0, 1.0)])
     assert hit[0] == RadarHit.SHIP and lengths[0] < 1.0
     assert hit[1] == RadarHit.LAND
+    # three ships in a row, north: the middle one (1) sees 0 astern and 2 ahead; the shore's lines see no ship
+    p = np.array([[[0.0, 0.0], [0.0, 1.0], [0.0, 1.5]]])
+    _, hit, ship = cast_radar(grid, 0, p, np.zeros((1, 3)), np.ones((1, 3), bool), CFG)
+    astern = CFG.n_lines // 2  # 18 of 37: 175°, the line nearest astern; the disc at 1 nm spans it
+    assert ship[0, 1, 0] == 2 and ship[0, 1, astern] == 0 and ship[0, 0, 0] == 1
+    assert (ship[0][hit[0] != RadarHit.SHIP] == -1).all()
 
 
 def test_batched_equals_one_env_at_a_time_with_a_chart_per_env():
@@ -185,8 +192,10 @@ def test_batched_equals_one_env_at_a_time_with_a_chart_per_env():
     pos = np.stack([x, y + rng.uniform(-0.3, 0.3, (B, N))], axis=-1)
     heading = rng.uniform(0, 2 * np.pi, (B, N))
     active = rng.random((B, N)) > 0.2
-    lengths, hit = cast_radar(grid, chart_id, pos, heading, active, CFG)
+    lengths, hit, ship = cast_radar(grid, chart_id, pos, heading, active, CFG)
     for b in range(B):
-        lb, hb = cast_radar(grids[chart_id[b]], 0, pos[b:b + 1], heading[b:b + 1], active[b:b + 1], CFG)
+        lb, hb, sb = cast_radar(grids[chart_id[b]], 0, pos[b:b + 1], heading[b:b + 1], active[b:b + 1], CFG)
         np.testing.assert_array_equal(lengths[b], lb[0])
         np.testing.assert_array_equal(hit[b], hb[0])
+        np.testing.assert_array_equal(ship[b], sb[0])
+    np.testing.assert_array_equal(ship >= 0, hit == RadarHit.SHIP)

@@ -4,23 +4,30 @@ from __future__ import annotations
 
 import numpy as np
 
+from collections.abc import Callable
+
 from marine_marl.controllers.base import Controller, ShipView
-from marine_marl.learning.checkpoint import Layout, Policy
+from marine_marl.learning.checkpoint import Layout, Policy, check_layout, load_checkpoint
 
 
 class PolicyController(Controller):
     """The checkpoint's deterministic action for every ship it drives; a checkpoint trained on another observation
-    layout is refused when loaded (``Layout`` check)."""
+    layout is refused when loaded (``Layout`` check). ``layout_for(name)`` is the environment's layout of the kind
+    the checkpoint names (with radar contacts or without); the view's observation may be wider, its leading columns
+    being that layout's."""
 
     name = "policy"
 
-    def __init__(self, path, layout: Layout):
+    def __init__(self, path, layout_for: Callable[[str], Layout]):
         self.path = str(path)
-        self.policy = Policy.load(path, expect=layout)
+        ck = load_checkpoint(path)
+        check_layout(ck["layout"], layout_for(ck["layout"].name), self.path)
+        self.policy = Policy.of(ck, path)
 
     def reset(self, shape: tuple[int, int], envs: np.ndarray) -> None:
         self.policy.reset(np.repeat(envs, shape[1]))  # one row of state per ship, env-major
 
     def act(self, view: ShipView) -> np.ndarray:
-        B, N, n = view.observation.shape
-        return self.policy.act(view.observation.reshape(B * N, n)).reshape(B, N, -1)
+        B, N, _ = view.observation.shape
+        n = self.policy.layout.obs_dim
+        return self.policy.act(view.observation[..., :n].reshape(B * N, n)).reshape(B, N, -1)

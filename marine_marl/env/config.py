@@ -37,6 +37,10 @@ class EnvConfig(BaseModel):
                                                              "overtaking, giving way) or is in its domain, the "
                                                              "speed held otherwise (Rule 17); action_area, while any "
                                                              "TS is in its action area (§3.3.2 read alone).")
+    contacts: bool = Field(False, description="Each radar line also reports the ship it sees, as ARPA tracking of a "
+                                              "radar target would: a ship flag and the ship's velocity relative "
+                                              "to the observer along and across the line (kn), after Eq. 16's "
+                                              "numbers. Off: the paper's observation (Eq. 14-16).")
     episode_end: Literal["all", "own"] = Field("all", description="all: an environment's episode lasts until every "
                                                                    "ship has ended; own: it ends with its own ship "
                                                                    "(training, where the OS is the learner).")

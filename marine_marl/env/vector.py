@@ -1,6 +1,7 @@
 """The learner's view of the batched core: one own ship per environment is driven, every other ship is scripted.
 
-Implements ``marine_marl.learning.vec_env.VecEnv``: observations (B, 42) of each environment's own ship, Gymnasium's
+Implements ``marine_marl.learning.vec_env.VecEnv``: observations (B, 42; 153 with radar contacts) of each
+environment's own ship, Gymnasium's
 next-step autoreset, and per-episode statistics in ``info`` for the environments whose episode ended this step.
 """
 
@@ -11,7 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from marine_marl.env.config import EnvConfig
-from marine_marl.env.world import OBS_LAYOUT, Outcome, World
+from marine_marl.env.world import Outcome, World
 from marine_marl.scenario import Scenario
 
 
@@ -29,7 +30,7 @@ class OwnShipVecEnv:
         self.act_low = np.array([-own_rudder.min(), 0.0], np.float32)
         self.act_high = np.array([own_rudder.min(), own_speed.min()], np.float32)
         self.obs_dim, self.act_dim = len(low), 2
-        self.layout = f"{OBS_LAYOUT}:{w.n_lines}"
+        self.layout = w.layout().name
         self._driven = np.zeros((w.n_envs, w.n_ships), bool)
         self._actions = np.zeros((w.n_envs, w.n_ships, 2))
 

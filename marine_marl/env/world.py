@@ -36,6 +36,8 @@ N_OS_STATE = 5  # [commanded rudder, commanded speed, heading error, distance to
 DUTY_TO_ACT = np.zeros(max(Encounter) + 1, bool)  # by Encounter: the observer must act (Rules 13-15)
 DUTY_TO_ACT[[Encounter.HEAD_ON, Encounter.OVERTAKING, Encounter.CROSSING_GIVE_WAY]] = True
 OBS_LAYOUT = "marine_marl.obs.v1"  # Eq. 15-16: n radar lengths (nm), then [δ deg, v kn, ψ error deg, d nm, D]
+# OBS_LAYOUT, then per line the contact it sees (EnvConfig.contacts): n ship flags, n closing speeds, n crossing speeds
+CONTACTS_LAYOUT = OBS_LAYOUT + "+contacts"
 
 
 class Outcome:
@@ -123,6 +125,7 @@ class World:
 
         self.controllers = []
         self.learned = np.zeros((B, N), bool)  # ships driven by a trained policy
+        self._view_contacts = cfg.contacts  # also set by a policy trained with contacts (_policy)
         for name in np.unique(self.controller_of[self.real]):
             mask = self.real & (self.controller_of == name)
             if name == "external":
@@ -271,7 +274,7 @@ class World:
         ve, vn = ground_velocity(self.state, self.weather)
         self.vel_kn = np.stack([ve, vn], axis=-1) / KN
         self.sog_kn = np.hypot(ve, vn) / KN
-        self.radar, self.radar_hit = cast_radar(self.grid, self.chart_id, self.pos, self.heading, self.active,
+        self.radar, self.radar_hit, self.radar_ship = cast_radar(self.grid, self.chart_id, self.pos, self.heading, self.active,
                                                 cfg.radar, parallel=self._threads)
         self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
         self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active,
@@ -416,16 +419,34 @@ class World:
             speed = np.where(crowded & ~duty, self.command[..., 1], speed)
         return np.where(crowded, speed, self.cfg.free_speed_kn)
 
-    def observations(self) -> np.ndarray:
-        """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D]."""
+    def observations(self, contacts: bool | None = None) -> np.ndarray:
+        """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D];
+        with ``contacts`` (default ``cfg.contacts``), then the n_lines x 3 of ``radar_contacts``."""
         n = self.n_lines
-        obs = np.empty((self.n_envs, self.n_ships, n + N_OS_STATE))
+        contacts = self.cfg.contacts if contacts is None else contacts
+        obs = np.empty((self.n_envs, self.n_ships, n + N_OS_STATE + (3 * n if contacts else 0)))
         obs[..., :n] = self.radar
         obs[..., n:n + 2] = self.command
         obs[..., n + 2] = np.degrees(self.heading_error)
         obs[..., n + 3] = np.minimum(self.d_goal, self.cfg.goal_distance_cap_nm)
         obs[..., n + 4] = self.collided
+        if contacts:
+            obs[..., n + N_OS_STATE:] = self.radar_contacts()
         return obs
+
+    def radar_contacts(self) -> np.ndarray:
+        """(B, N, 3 n_lines): per radar line, what ARPA tracking gives of the ship it sees: 1 for a ship (0 for land
+        or nothing), then its velocity relative to the observer along the line, + closing (kn), then across it,
+        + moving clockwise round the observer (kn); 0 on lines that see no ship. Blocks of n_lines each."""
+        seen = self.radar_ship >= 0
+        j = np.where(seen, self.radar_ship, 0).reshape(self.n_envs, -1)
+        v_ts = np.take_along_axis(self.vel_kn, j[..., None], axis=1).reshape(*self.radar_ship.shape, 2)
+        rel = v_ts - self.vel_kn[:, :, None, :]  # (B, N, n, 2) east, north
+        line = self.heading[..., None] + self.bearings  # compass bearing of each line
+        east, north = np.sin(line), np.cos(line)
+        closing = -(rel[..., 0] * east + rel[..., 1] * north)
+        across = rel[..., 0] * north - rel[..., 1] * east  # along the line turned 90° clockwise
+        return np.concatenate([seen, np.where(seen, closing, 0.0), np.where(seen, across, 0.0)], axis=-1)
 
     def _goal_geometry(self) -> None:
         """Each ship's distance to its goal (nm) and heading error ψ_e (Eq. 16, rad: the goal's bearing minus the
@@ -434,20 +455,28 @@ class World:
         self.d_goal = np.hypot(dx, dy)
         self.heading_error = wrap_pi(np.arctan2(dx, dy) - self.heading)
 
-    def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(low, high), each (n_lines + 5,), shared by every ship (the largest vessel's limits)."""
+    def observation_bounds(self, contacts: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high), each the width of ``observations(contacts)``, shared by every ship (the largest vessel's
+        limits; a contact's relative speed is at most twice the fastest ship's)."""
         r, s = float(self.max_rudder_deg.max()), float(self.max_speed_kn.max())
-        low = np.r_[np.zeros(self.n_lines), -r, 0.0, -180.0, 0.0, 0.0]
-        high = np.r_[np.full(self.n_lines, self.cfg.radar.range_nm), r, s, 180.0, self.cfg.goal_distance_cap_nm, 1.0]
+        n = self.n_lines
+        low = np.r_[np.zeros(n), -r, 0.0, -180.0, 0.0, 0.0]
+        high = np.r_[np.full(n, self.cfg.radar.range_nm), r, s, 180.0, self.cfg.goal_distance_cap_nm, 1.0]
+        if self.cfg.contacts if contacts is None else contacts:
+            low = np.r_[low, np.zeros(n), np.full(2 * n, -2.0 * s)]
+            high = np.r_[high, np.ones(n), np.full(2 * n, 2.0 * s)]
         return low, high
 
-    def layout(self):
-        """The observation/action layout a trained policy must have been trained on."""
+    def layout(self, contacts: bool | None = None):
+        """The observation/action layout a trained policy must have been trained on (with ``contacts``, default
+        ``cfg.contacts``, that of ``observations(contacts)``)."""
         from marine_marl.learning.checkpoint import Layout
 
-        low, high = self.observation_bounds()
+        contacts = self.cfg.contacts if contacts is None else contacts
+        low, high = self.observation_bounds(contacts)
         r, v = float(self.max_rudder_deg.min()), float(self.max_speed_kn.min())
-        return Layout(f"{OBS_LAYOUT}:{self.n_lines}", len(low), 2, tuple(low.tolist()), tuple(high.tolist()),
+        name = CONTACTS_LAYOUT if contacts else OBS_LAYOUT
+        return Layout(f"{name}:{self.n_lines}", len(low), 2, tuple(low.tolist()), tuple(high.tolist()),
                       (-r, 0.0), (r, v))
 
     def _policy(self, spec: str, mask: np.ndarray):
@@ -457,7 +486,9 @@ class World:
         if not path.is_absolute() and not path.is_file():
             b = int(np.argwhere(mask)[0][0])
             path = self.scenarios[b]._base_dir / path
-        return PolicyController(path, self.layout())
+        controller = PolicyController(path, lambda name: self.layout(name.startswith(CONTACTS_LAYOUT + ":")))
+        self._view_contacts |= controller.policy.layout.name.startswith(CONTACTS_LAYOUT + ":")
+        return controller
 
     def view(self) -> ShipView:
         return ShipView(dt_s=self.dt_s, pos=self.pos, heading=self.heading, yaw_rate=self.state.r,
@@ -465,4 +496,4 @@ class World:
                         hold_heading=self.hold_heading, hold_speed_kn=self.hold_speed_kn,
                         max_rudder_deg=self.max_rudder_deg, max_speed_kn=self.max_speed_kn, active=self.active,
                         radar_nm=self.radar, encounters=self.report, encounter=self.enc_state.encounter,
-                        observation=self.observations() if self.learned.any() else None)
+                        observation=self.observations(self._view_contacts) if self.learned.any() else None)

@@ -177,7 +177,11 @@ class Policy:
 
     @classmethod
     def load(cls, path, expect: Layout | None = None) -> Policy:
-        ck = load_checkpoint(path, expect)
+        return cls.of(load_checkpoint(path, expect), path)
+
+    @classmethod
+    def of(cls, ck: dict, path) -> Policy:
+        """The policy of a checkpoint already loaded (``load_checkpoint``) from ``path``."""
         net = build_net(ck["algo"], saved_config(ck, path), ck["layout"])
         load_weights(net, ck["weights"], path)
         return cls(net, ck["layout"], ck["algo"])

@@ -68,7 +68,8 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
     active = np.ones((n_envs, n_ships), dtype=bool)
     steps = np.full((n_envs, n_ships), 100)
     state, report = EncounterState.zeros(n_envs, n_ships), EncounterReport.empty(n_envs, n_ships)
-    radar_out = (np.empty((n_envs, n_ships, radar.n_lines)), np.empty((n_envs, n_ships, radar.n_lines), np.int8))
+    radar_out = (np.empty((n_envs, n_ships, radar.n_lines)), np.empty((n_envs, n_ships, radar.n_lines), np.int8),
+                 np.empty((n_envs, n_ships, radar.n_lines), np.int32))
     land = np.empty((n_envs, n_ships))
     d_goal = np.full((n_envs, n_ships), 2.0)
     heading_error = np.full((n_envs, n_ships), 0.3)
@@ -76,7 +77,7 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
     def step(fleet, clock):
         pos, heading, vel, speed = fleet
         t0 = time.perf_counter()
-        lengths, _ = cast_radar(grid, chart_id, pos, heading, active, radar, out=radar_out, parallel=parallel)
+        lengths, _, _ = cast_radar(grid, chart_id, pos, heading, active, radar, out=radar_out, parallel=parallel)
         t1 = time.perf_counter()
         radii = domain_radii(speed, 7.0, bearings, domain)
         t2 = time.perf_counter()

@@ -53,23 +53,26 @@ class RadarConfig(BaseModel):
 
 
 def cast_radar(grid: SegmentGrid, chart_id, pos: np.ndarray, heading: np.ndarray, active: np.ndarray,
-               cfg: RadarConfig, out: tuple[np.ndarray, np.ndarray] | None = None,
-               parallel: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """Radar lengths (B, N, n_lines) in nm and what each line hit (B, N, n_lines) int8 (``RadarHit``).
+               cfg: RadarConfig, out: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+               parallel: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Radar lengths (B, N, n_lines) in nm, what each line hit (B, N, n_lines) int8 (``RadarHit``) and the ship it
+    sees (B, N, n_lines) int32: that ship's index in its env where the line hit a ship, -1 elsewhere.
 
     ``pos`` (B, N, 2) nm, ``heading`` (B, N) compass rad, ``active`` (B, N) bool. ``chart_id`` (B,) int picks each
     env's chart in ``grid``; a scalar means every env uses that chart. ``out`` reuses preallocated arrays.
     ``parallel`` spreads the envs over numba's threads (worth it for large batches; results are identical).
     """
     B, N = pos.shape[:2]
-    lengths, hit = out if out is not None else (np.empty((B, N, cfg.n_lines)), np.empty((B, N, cfg.n_lines), np.int8))
+    lengths, hit, ship = out if out is not None else (np.empty((B, N, cfg.n_lines)),
+                                                      np.empty((B, N, cfg.n_lines), np.int8),
+                                                      np.empty((B, N, cfg.n_lines), np.int32))
     sin_rel, cos_rel, sin_min_half = _line_constants(cfg.n_lines, cfg.min_half_angle)
     kernel = _radar_parallel if parallel else _radar_serial
     kernel(grid.kernel_args(), np.ascontiguousarray(np.broadcast_to(np.asarray(chart_id, dtype=np.int64), (B,))),
            np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(heading, dtype=np.float64),
            np.ascontiguousarray(active, dtype=np.bool_), sin_rel, cos_rel, cfg.range_nm, cfg.ship_radius_nm,
-           sin_min_half, lengths, hit)
-    return lengths, hit
+           sin_min_half, lengths, hit, ship)
+    return lengths, hit, ship
 
 
 @lru_cache(maxsize=8)
@@ -171,23 +174,23 @@ def walk_ray(grid, k, gx, gy, ox, oy, dx, dy, t_max):
 
 @numba.njit(cache=True, error_model="numpy")
 def _radar_serial(grid, chart_id, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half,
-                  lengths, hit):
+                  lengths, hit, ship):
     for b in range(pos.shape[0]):
         _radar_env(b, grid, chart_id[b], pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half,
-                   lengths, hit)
+                   lengths, hit, ship)
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
 def _radar_parallel(grid, chart_id, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half,
-                    lengths, hit):
+                    lengths, hit, ship):
     for b in numba.prange(pos.shape[0]):
         _radar_env(b, grid, chart_id[b], pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half,
-                   lengths, hit)
+                   lengths, hit, ship)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half, lengths,
-               hit):
+               hit, ship):
     """Every line of every ship of env ``b``, on chart ``k``."""
     origin, cell_nm = grid[0], grid[1]
     N, n = pos.shape[1], sin_rel.shape[0]
@@ -196,6 +199,7 @@ def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, shi
         for m in range(n):
             lengths[b, i, m] = range_nm
             hit[b, i, m] = RadarHit.NONE
+            ship[b, i, m] = -1
         if not active[b, i]:
             continue
         ox, oy, psi = pos[b, i, 0], pos[b, i, 1], heading[b, i]
@@ -212,6 +216,7 @@ def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, shi
                 for m in range(n):
                     lengths[b, i, m] = 0.0
                     hit[b, i, m] = RadarHit.SHIP
+                    ship[b, i, m] = j
                 continue
             beta = (np.arctan2(rx, ry) - psi) % (2.0 * np.pi)
             half = np.arcsin(radius / d)
@@ -223,6 +228,7 @@ def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, shi
                 if t < lengths[b, i, m]:
                     lengths[b, i, m] = t
                     hit[b, i, m] = RadarHit.SHIP
+                    ship[b, i, m] = j
         # Land and chart edge, each line no farther than the ship it already sees.
         sp, cp = np.sin(psi), np.cos(psi)
         gx, gy = (ox - origin[k, 0]) / cell_nm[k], (oy - origin[k, 1]) / cell_nm[k]
@@ -233,3 +239,4 @@ def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, shi
             if t < lengths[b, i, m]:
                 lengths[b, i, m] = t
                 hit[b, i, m] = RadarHit.LAND
+                ship[b, i, m] = -1
