@@ -74,4 +74,5 @@ if __name__ == "__main__":
     parser.add_argument("--scenario", default="scenarios/table3_head_on.yaml")
     args = parser.parse_args()
     add_contacts(args.src, args.dst, args.scenario)
-    print(f"largest action difference over {args.scenario}: {largest_difference(args.src, args.dst, args.scenario):.2g}")
+    worst = largest_difference(args.src, args.dst, args.scenario)
+    print(f"largest action difference over {args.scenario}: {worst:.2g}")

@@ -35,7 +35,7 @@ def sail_alone(policy: Policy, scenario_path, steps: int):
     w = own_ship_alone(scenario_path)
     rudder, off = [], []
     for _ in range(steps):
-        action = policy.act(w.observations()[0])
+        action = policy.act(w.observations(policy.contacts)[0])
         w.step(action[None], np.ones((1, 1), bool))
         rudder.append(float(action[0, 0]))
         off.append(-float(np.degrees(w.heading_error[0, 0])))

@@ -20,13 +20,13 @@ def endings(policy_path, n_ts: int, hold_steps: int, n_waters: int = 100) -> dic
     """How the own ship's episodes ended, with its rudder held at 0 for the first ``hold_steps`` steps."""
     w = World(heldout_scenarios(n_waters, n_ts), EnvConfig().model_copy(update={"episode_end": "own"}))
     w.reset(0)
-    policy = Policy.load(policy_path, w.layout())
+    policy = Policy.load(policy_path)
     rows, own = np.arange(w.n_envs), w.own
     driven = np.zeros((w.n_envs, w.n_ships), bool)
     driven[rows, own] = True
     actions = np.zeros((w.n_envs, w.n_ships, 2))
     while w.active[rows, own].any():  # to the step cap at most
-        actions[rows, own] = policy.act(w.observations()[rows, own])
+        actions[rows, own] = policy.act(w.observations(policy.contacts)[rows, own])
         if w.steps[0] < hold_steps:
             actions[rows, own, 0] = 0.0
         w.step(actions, driven & w.active)

@@ -35,7 +35,7 @@ def hold_then_policy(policy_path, scenario_path) -> dict:
     steps = {Compliance.COMPLIANT: 0, Compliance.VIOLATION: 0}
     while w.active[0, own]:
         action = np.zeros((1, w.n_ships, 2))
-        action[0, own] = policy.act(w.observations()[0, own:own + 1])[0]
+        action[0, own] = policy.act(w.observations(policy.contacts)[0, own:own + 1])[0]
         entered |= bool(w.report.n_in_action_area[0, own])
         if not entered:
             rudder = autopilot.rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg, w.dt_s)

@@ -31,7 +31,7 @@ def speed_means(policy_path, scenario_paths) -> tuple[np.ndarray, np.ndarray]:
         driven = np.zeros((1, w.n_ships), bool)
         driven[0, own] = True
         while w.active[0, own]:
-            u = policy.mean(w.observations()[0, own:own + 1])
+            u = policy.mean(w.observations(policy.contacts)[0, own:own + 1])
             actions = np.zeros((1, w.n_ships, 2))
             actions[0, own] = unit_to_box(u, policy.act_low, policy.act_high)[0]
             means.append(float(u[0, 1]))

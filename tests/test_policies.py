@@ -28,9 +28,10 @@ def _script(name: str):
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_shipped_policy_fits_the_layout_and_acts_in_the_box(path):
     world = World([load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml")])
-    obs = world.reset(0)[0]
-    policy = Policy.load(path, expect=world.layout())
-    act = policy.act(obs)
+    world.reset(0)
+    contacts = Policy.load(path).contacts
+    policy = Policy.load(path, expect=world.layout(contacts))
+    act = policy.act(world.observations(contacts)[0])
     assert act.shape == (5, 2) and np.all(act[:, 0] >= -25) and np.all(act[:, 0] <= 25)
     assert np.all(act[:, 1] >= 0) and np.all(act[:, 1] <= 20)
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from collections.abc import Callable
+
+import numpy as np
 
 from marine_marl.controllers.base import Controller, ShipView
 from marine_marl.learning.checkpoint import Layout, Policy, check_layout, load_checkpoint

@@ -20,8 +20,16 @@ from marine_marl.env.config import EnvConfig
 from marine_marl.env.vector import OwnShipVecEnv
 from marine_marl.errors import InputError
 from marine_marl.geo.chart import Chart
-from marine_marl.scenario.generate import (GenerationError, GeneratorConfig, GoalConfig, generate_scenario, meet_again,
-                                          place_ships, sample_goal, scenario_in)
+from marine_marl.scenario.generate import (
+    GenerationError,
+    GeneratorConfig,
+    GoalConfig,
+    generate_scenario,
+    meet_again,
+    place_ships,
+    sample_goal,
+    scenario_in,
+)
 
 
 class TrainingWatersConfig(BaseModel):

@@ -40,6 +40,11 @@ OBS_LAYOUT = "marine_marl.obs.v1"  # Eq. 15-16: n radar lengths (nm), then [δ d
 CONTACTS_LAYOUT = OBS_LAYOUT + "+contacts"
 
 
+def has_contacts(layout_name: str) -> bool:
+    """Whether a layout id (``World.layout().name``) is one with radar contacts."""
+    return layout_name.startswith(CONTACTS_LAYOUT + ":")
+
+
 class Outcome:
     """How each ship's episode ended (``World.outcome``)."""
 
@@ -274,8 +279,8 @@ class World:
         ve, vn = ground_velocity(self.state, self.weather)
         self.vel_kn = np.stack([ve, vn], axis=-1) / KN
         self.sog_kn = np.hypot(ve, vn) / KN
-        self.radar, self.radar_hit, self.radar_ship = cast_radar(self.grid, self.chart_id, self.pos, self.heading, self.active,
-                                                cfg.radar, parallel=self._threads)
+        self.radar, self.radar_hit, self.radar_ship = cast_radar(self.grid, self.chart_id, self.pos, self.heading,
+                                                                 self.active, cfg.radar, parallel=self._threads)
         self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
         self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active,
                                                   2.0 * self.reward_cfg.d_collision_nm)
@@ -486,8 +491,8 @@ class World:
         if not path.is_absolute() and not path.is_file():
             b = int(np.argwhere(mask)[0][0])
             path = self.scenarios[b]._base_dir / path
-        controller = PolicyController(path, lambda name: self.layout(name.startswith(CONTACTS_LAYOUT + ":")))
-        self._view_contacts |= controller.policy.layout.name.startswith(CONTACTS_LAYOUT + ":")
+        controller = PolicyController(path, lambda name: self.layout(has_contacts(name)))
+        self._view_contacts |= controller.policy.contacts
         return controller
 
     def view(self) -> ShipView:

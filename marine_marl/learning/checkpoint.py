@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from marine_marl.env.world import has_contacts
 from marine_marl.errors import InputError
 from marine_marl.learning.vec_env import radar_dims, unit_to_box
 
@@ -185,6 +186,11 @@ class Policy:
         net = build_net(ck["algo"], saved_config(ck, path), ck["layout"])
         load_weights(net, ck["weights"], path)
         return cls(net, ck["layout"], ck["algo"])
+
+    @property
+    def contacts(self) -> bool:
+        """Whether the policy sees the radar contacts: feed it ``World.observations(policy.contacts)``."""
+        return has_contacts(self.layout.name)
 
     def reset(self, mask=None) -> None:
         """Episode starts: the carried state of the environments where ``mask`` (B,) is True (all when None) becomes
