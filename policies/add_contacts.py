@@ -3,7 +3,7 @@ weight from a new input is zero, so the policy acts as before until training (``
 ``contacts: true`` under ``waters: {env:}``) teaches it to use them. Prints the largest difference, over a Table 3
 run, between SRC's actions and DST's, which sees the contacts.
 
-    python policies/add_contacts.py policies/ppo_gru.pt runs/ct/checkpoint.pt
+    python policies/add_contacts.py runs/ppo_gru_s0/checkpoint.pt runs/ppo_gru_ct/checkpoint.pt
 """
 
 import argparse
@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from marine_marl.env.config import EnvConfig
-from marine_marl.env.world import World
+from marine_marl.env.world import World, has_contacts
 from marine_marl.evaluation.runner import with_controllers
 from marine_marl.learning.checkpoint import Policy, build_net, load_checkpoint, save_checkpoint, saved_config
 from marine_marl.scenario import load_scenario
@@ -33,6 +33,8 @@ def add_contacts(src, dst, scenario_path) -> None:
     cfg = saved_config(ck, src)
     if ck["algo"] == "ddpg":
         raise SystemExit(f"{src}: widening is written for PPO checkpoints, not {ck['algo']}")
+    if has_contacts(ck["layout"].name):
+        raise SystemExit(f"{src}: already sees the radar contacts (layout {ck['layout'].name!r})")
     world = World([load_scenario(scenario_path)], EnvConfig(contacts=True))
     wide = world.layout()
     layout = replace(wide, act_low=ck["layout"].act_low, act_high=ck["layout"].act_high)

@@ -69,7 +69,7 @@ def test_add_initial_state_starts_from_the_cruising_state_and_keeps_the_optimize
     w = script.own_ship_alone(scenario)
     for r in rudder:
         w.step(np.array([[[r, 14.0]]]), np.ones((1, 1), bool))  # outside the action area the speed is 14 kn
-    obs = w.observations()[0]
+    obs = w.observations(carried.contacts)[0]
     # ...is the new policy's first action from a fresh episode start
     fresh = Policy.load(dst)
     np.testing.assert_array_equal(fresh.act(obs), carried.act(obs))
@@ -96,7 +96,9 @@ def test_shift_speed_moves_only_the_speed_mean_and_spread(tmp_path):
 
     src, dst = ROOT / "policies/ppo_gru.pt", tmp_path / "checkpoint.pt"
     _script("shift_speed").shift_speed(src, dst, shift=-0.6, std=0.25)
-    obs = World([load_scenario(ROOT / "scenarios/table3_head_on.yaml")]).reset(0)[0]
+    world = World([load_scenario(ROOT / "scenarios/table3_head_on.yaml")])
+    world.reset(0)
+    obs = world.observations(Policy.load(src).contacts)[0]
     before, after = Policy.load(src).mean(obs), Policy.load(dst).mean(obs)
     np.testing.assert_array_equal(after[:, 0], before[:, 0])
     np.testing.assert_allclose(after[:, 1], before[:, 1] - 0.6, atol=1e-6)
@@ -112,7 +114,7 @@ def test_add_contacts_widens_the_network_without_changing_its_actions(tmp_path):
     from marine_marl.learning.checkpoint import build_net, load_checkpoint, saved_config
 
     script = _script("add_contacts")
-    src, dst = ROOT / "policies/ppo_gru.pt", tmp_path / "checkpoint.pt"
+    src, dst = ROOT / "policies/ppo_lstm.pt", tmp_path / "checkpoint.pt"  # the paper's layout; recurrent
     scenario = ROOT / "scenarios/table3_head_on.yaml"
     script.add_contacts(src, dst, scenario)
     ck = load_checkpoint(dst)
@@ -126,10 +128,12 @@ def test_add_contacts_widens_the_network_without_changing_its_actions(tmp_path):
             ep = run_episode(load_scenario(scenario), {"os": f"policy:{path}"}, config=EnvConfig(**config))
             assert ep.outcome[0] == "goal"
     # Adam's moments widened with the weights: the learner steps with them
-    net = build_net("ppo-gru", saved_config(ck, dst), ck["layout"])
+    net = build_net("ppo-lstm", saved_config(ck, dst), ck["layout"])
     net.load_state_dict(ck["weights"])
     adam = torch.optim.Adam(net.parameters())
     adam.load_state_dict(ck["train_state"]["optimizer"])
     for p in net.parameters():
         p.grad = torch.ones_like(p)
     adam.step()  # a moment of the wrong shape would raise here
+    with pytest.raises(SystemExit, match="already sees the radar contacts"):
+        script.add_contacts(dst, tmp_path / "again.pt", scenario)
