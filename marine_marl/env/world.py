@@ -442,7 +442,9 @@ class World:
     def radar_contacts(self) -> np.ndarray:
         """(B, N, 3 n_lines): per radar line, what ARPA tracking gives of the ship it sees: 1 for a ship (0 for land
         or nothing), then its velocity relative to the observer along the line, + closing (kn), then across it,
-        + moving clockwise round the observer (kn); 0 on lines that see no ship. Blocks of n_lines each."""
+        + moving clockwise round the observer (kn), each clipped to twice the fastest ship's speed (the bound of
+        ``observation_bounds``, which a current could otherwise push past); 0 on lines that see no ship. Blocks of
+        n_lines each."""
         seen = self.radar_ship >= 0
         j = np.where(seen, self.radar_ship, 0).reshape(self.n_envs, -1)
         v_ts = np.take_along_axis(self.vel_kn, j[..., None], axis=1).reshape(*self.radar_ship.shape, 2)
@@ -451,7 +453,9 @@ class World:
         east, north = np.sin(line), np.cos(line)
         closing = -(rel[..., 0] * east + rel[..., 1] * north)
         across = rel[..., 0] * north - rel[..., 1] * east  # along the line turned 90° clockwise
-        return np.concatenate([seen, np.where(seen, closing, 0.0), np.where(seen, across, 0.0)], axis=-1)
+        lim = 2.0 * float(self.max_speed_kn.max())
+        return np.concatenate([seen, np.where(seen, closing, 0.0).clip(-lim, lim),
+                               np.where(seen, across, 0.0).clip(-lim, lim)], axis=-1)
 
     def _goal_geometry(self) -> None:
         """Each ship's distance to its goal (nm) and heading error ψ_e (Eq. 16, rad: the goal's bearing minus the
