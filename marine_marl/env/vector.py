@@ -1,8 +1,8 @@
 """The learner's view of the batched core: one own ship per environment is driven, every other ship is scripted.
 
 Implements ``marine_marl.learning.vec_env.VecEnv``: observations (B, 42; 153 with radar contacts) of each
-environment's own ship, Gymnasium's
-next-step autoreset, and per-episode statistics in ``info`` for the environments whose episode ended this step.
+environment's own ship, Gymnasium's next-step autoreset, and per-episode statistics in ``info`` for the environments
+whose episode ended this step.
 """
 
 from __future__ import annotations

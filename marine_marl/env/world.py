@@ -428,7 +428,7 @@ class World:
         """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D];
         with ``contacts`` (default ``cfg.contacts``), then the n_lines x 3 of ``radar_contacts``."""
         n = self.n_lines
-        contacts = self.cfg.contacts if contacts is None else contacts
+        contacts = self._contacts(contacts)
         obs = np.empty((self.n_envs, self.n_ships, n + N_OS_STATE + (3 * n if contacts else 0)))
         obs[..., :n] = self.radar
         obs[..., n:n + 2] = self.command
@@ -439,23 +439,27 @@ class World:
             obs[..., n + N_OS_STATE:] = self.radar_contacts()
         return obs
 
+    def _contacts(self, contacts: bool | None) -> bool:
+        """Whether an observation includes the radar contacts: as asked, else as ``cfg.contacts`` says."""
+        return self.cfg.contacts if contacts is None else contacts
+
     def radar_contacts(self) -> np.ndarray:
         """(B, N, 3 n_lines): per radar line, what ARPA tracking gives of the ship it sees: 1 for a ship (0 for land
         or nothing), then its velocity relative to the observer along the line, + closing (kn), then across it,
         + moving clockwise round the observer (kn), each clipped to twice the fastest ship's speed (the bound of
         ``observation_bounds``, which a current could otherwise push past); 0 on lines that see no ship. Blocks of
         n_lines each."""
-        seen = self.radar_ship >= 0
-        j = np.where(seen, self.radar_ship, 0).reshape(self.n_envs, -1)
-        v_ts = np.take_along_axis(self.vel_kn, j[..., None], axis=1).reshape(*self.radar_ship.shape, 2)
-        rel = v_ts - self.vel_kn[:, :, None, :]  # (B, N, n, 2) east, north
-        line = self.heading[..., None] + self.bearings  # compass bearing of each line
+        B, N, n = self.radar_ship.shape
+        out = np.zeros((B, N, 3, n))
+        b, i, m = np.nonzero(self.radar_ship >= 0)  # the few lines that see a ship: computed there alone
+        rel = self.vel_kn[b, self.radar_ship[b, i, m]] - self.vel_kn[b, i]  # (k, 2) east, north
+        line = self.heading[b, i] + self.bearings[m]  # compass bearing of each line
         east, north = np.sin(line), np.cos(line)
-        closing = -(rel[..., 0] * east + rel[..., 1] * north)
-        across = rel[..., 0] * north - rel[..., 1] * east  # along the line turned 90° clockwise
         lim = 2.0 * float(self.max_speed_kn.max())
-        return np.concatenate([seen, np.where(seen, closing, 0.0).clip(-lim, lim),
-                               np.where(seen, across, 0.0).clip(-lim, lim)], axis=-1)
+        out[b, i, 0, m] = 1.0
+        out[b, i, 1, m] = np.clip(-(rel[:, 0] * east + rel[:, 1] * north), -lim, lim)
+        out[b, i, 2, m] = np.clip(rel[:, 0] * north - rel[:, 1] * east, -lim, lim)  # the line turned 90° clockwise
+        return out.reshape(B, N, 3 * n)
 
     def _goal_geometry(self) -> None:
         """Each ship's distance to its goal (nm) and heading error ψ_e (Eq. 16, rad: the goal's bearing minus the
@@ -471,7 +475,7 @@ class World:
         n = self.n_lines
         low = np.r_[np.zeros(n), -r, 0.0, -180.0, 0.0, 0.0]
         high = np.r_[np.full(n, self.cfg.radar.range_nm), r, s, 180.0, self.cfg.goal_distance_cap_nm, 1.0]
-        if self.cfg.contacts if contacts is None else contacts:
+        if self._contacts(contacts):
             low = np.r_[low, np.zeros(n), np.full(2 * n, -2.0 * s)]
             high = np.r_[high, np.ones(n), np.full(2 * n, 2.0 * s)]
         return low, high
@@ -481,7 +485,7 @@ class World:
         ``cfg.contacts``, that of ``observations(contacts)``)."""
         from marine_marl.learning.checkpoint import Layout
 
-        contacts = self.cfg.contacts if contacts is None else contacts
+        contacts = self._contacts(contacts)
         low, high = self.observation_bounds(contacts)
         r, v = float(self.max_rudder_deg.min()), float(self.max_speed_kn.min())
         name = CONTACTS_LAYOUT if contacts else OBS_LAYOUT
