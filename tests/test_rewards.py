@@ -13,7 +13,7 @@ N_LINES = 37
 def rewards(n, cfg=CFG, **given):
     """compute_rewards for one env of n ships: far from obstacles, 2 nm from the goal and not moving, no TS in the
     action area, nothing inside the domain, step 10, unless ``given`` says otherwise (arrays of the full shape)."""
-    state = {"d_obstacle_nm": np.full((1, n), 1.0), "d_goal_nm": np.full((1, n), 2.0),
+    state = {"d_obstacle_nm": np.full((1, n), 1.0), "land_nm": np.full((1, n), 1.0), "d_goal_nm": np.full((1, n), 2.0),
              "prev_d_goal_nm": np.full((1, n), 2.0), "steps": np.full((1, n), 10),
              "radar_nm": np.full((1, n, N_LINES), 5.0), "domain_radii": np.full((1, n, N_LINES), 0.2),
              "compliance": np.zeros((1, n, n), np.int8), "active": np.ones((1, n), bool),
@@ -70,7 +70,7 @@ def test_colregs_cases():
                       [C.COMPLIANT, C.COMPLIANT], [C.IMMEDIATE_DANGER, C.COMPLIANT], [0, 0]]
     d_goal = np.full((7, 3), 2.0)
     d_goal[6, 0] = 0.05
-    terms = compute_rewards(np.ones((7, 3)), d_goal, d_goal, np.zeros((7, 3)), np.full((7, 3, N_LINES), 5.0),
+    terms = compute_rewards(np.ones((7, 3)), np.ones((7, 3)), d_goal, d_goal, np.zeros((7, 3)), np.full((7, 3, N_LINES), 5.0),
                             np.full((7, 3, N_LINES), 0.2), comp, np.ones((7, 3), bool), np.zeros((7, 3)), CFG)
     np.testing.assert_allclose(terms.colregs[:, 0], [2.0 / 2.0,  # no TS in the action area: γ_h / d
                                                      6.0 * 2.0,  # compliant: +γ d
@@ -89,6 +89,18 @@ def test_domain_penalty_deepens_with_the_violation():
     assert terms.domain[0, 1] == 0.0
     radar[0, 1, 7] = 0.2 - 1e-12  # just inside: the penalty starts at ζ
     assert rewards(2, radar_nm=radar).domain[0, 1] == pytest.approx(-3.5)
+
+
+def test_land_clearance_grows_linearly_to_zeta_land_at_d_collision():
+    # c = 0.25 nm, d_collision 0.136: land 0.25 off costs nothing, 0.193 off half of ζ_land, 0.136 off all of it
+    land = np.array([[1.0, 0.25, 0.193, 0.136, 0.1]])
+    assert not rewards(5, land_nm=land).domain.any()  # off by default
+    terms = rewards(5, RewardConfig(land_clearance_nm=0.25, zeta_land=-20.0), land_nm=land)
+    np.testing.assert_allclose(terms.domain, [[0.0, 0.0, -10.0, -20.0, -20.0]])
+    radar = np.full((1, 1, N_LINES), 5.0)
+    radar[0, 0, 4] = 0.1  # added to Eq. 21's term
+    both = rewards(1, RewardConfig(land_clearance_nm=0.25), land_nm=np.array([[0.193]]), radar_nm=radar)
+    assert both.domain[0, 0] == pytest.approx(-3.5 * np.exp(0.01 / 4) - 10.0)
 
 
 def test_path_penalty_grows_with_steps_and_stops_at_the_goal():
@@ -125,12 +137,14 @@ def test_weights_are_config():
 def test_batched_equals_one_env_at_a_time():
     rng = np.random.default_rng(3)
     B, N = 5, 4
-    state = {"d_obstacle_nm": rng.uniform(0, 1, (B, N)), "d_goal_nm": rng.uniform(0, 3, (B, N)),
+    state = {"d_obstacle_nm": rng.uniform(0, 1, (B, N)), "land_nm": rng.uniform(0, 1, (B, N)),
+             "d_goal_nm": rng.uniform(0, 3, (B, N)),
              "prev_d_goal_nm": rng.uniform(0, 3, (B, N)), "steps": rng.integers(0, 1000, (B, N)),
              "radar_nm": rng.uniform(0, 5, (B, N, N_LINES)), "domain_radii": rng.uniform(0.15, 0.5, (B, N, N_LINES)),
              "compliance": rng.integers(0, 4, (B, N, N)).astype(np.int8), "active": rng.random((B, N)) > 0.2,
              "heading_error": rng.uniform(-np.pi, np.pi, (B, N))}
-    full = compute_rewards(**state, cfg=CFG)
+    cfg = RewardConfig(land_clearance_nm=0.5)
+    full = compute_rewards(**state, cfg=cfg)
     for b in range(B):
-        one = compute_rewards(**{k: v[b:b + 1] for k, v in state.items()}, cfg=CFG)
+        one = compute_rewards(**{k: v[b:b + 1] for k, v in state.items()}, cfg=cfg)
         np.testing.assert_array_equal(one.total[0], full.total[b])

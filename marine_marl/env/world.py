@@ -283,7 +283,8 @@ class World:
                                                                  self.active, cfg.radar, parallel=self._threads)
         self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
         self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active,
-                                                  2.0 * self.reward_cfg.d_collision_nm)
+                                                  max(2.0 * self.reward_cfg.d_collision_nm,
+                                                      self.reward_cfg.land_clearance_nm))
         self.course = self._course()
         assess_encounters(self.pos, self.vel_kn, self.course, self.active, self.domain,
                           self.enc_state, cfg.encounter, cfg.action_area, out=self.report)
@@ -308,9 +309,9 @@ class World:
         hit_ship = was_active & (ship_nm <= d_col)
         grounded = was_active & (self.land_nm <= d_col) & ~hit_ship
         reached = was_active & (self.d_goal <= self.reward_cfg.d_goal_nm) & ~hit_ship & ~grounded
-        rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.d_goal, self.prev_d_goal, self.goal_steps,
-                                  self.radar, self.domain, self.report.compliance, was_active, self.heading_error,
-                                  self.reward_cfg)
+        rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.land_nm, self.d_goal, self.prev_d_goal,
+                                  self.goal_steps, self.radar, self.domain, self.report.compliance, was_active,
+                                  self.heading_error, self.reward_cfg)
         leaving = None
         if self.ts_placer is not None:
             leaving = was_active & ~self._is_own & ~hit_ship & ~grounded & (reached | self._traffic_done())

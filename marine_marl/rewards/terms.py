@@ -16,7 +16,10 @@ Read as follows (DESIGN.md Modelling 6; docs/model.md gives the reasons):
 - Eq. 21, domain: ζ exp(Σ_i (r_θi − ξ_i)² / s) over the lines with ξ_i < r_θi, 0 when none; ζ < 0 makes it a penalty
   that deepens with the violation. The printed exponent also carries a factor of the goal distance, which would make
   the penalty grow exponentially with distance from the goal (e^18 for a deep violation 8 nm out), against the text
-  ("proportional to the cumulative length of violation"): it is dropped. s = 4 nm² as printed.
+  ("proportional to the cumulative length of violation"): it is dropped. s = 4 nm² as printed. Not in the paper,
+  off by default: land closer than c adds ζ_land (c − d_land) / (c − d_collision), a penalty that grows linearly
+  to ζ_land at d_collision, since with s = 4 nm² the printed term is the same for land 0.3 nm off and for land
+  0.14 nm off (docs/model.md, "Land clearance").
 - Eq. 22, path: −η m / η_h, m the steps since the start or the last goal reached, and 0 on the step the goal is reached.
 
 Inactive ships (ended agents) get 0 in every term.
@@ -55,6 +58,10 @@ class RewardConfig(BaseModel):
                                                                    "(Eq. 21), nm².")
     course_keeping: float = Field(0.0, ge=0.0, description="κ: weight of κ (cos ψ_e − 1) in the guided reward "
                                   "while no TS is in the action area (not in the paper; 0 turns it off).")
+    land_clearance_nm: float = Field(0.0, ge=0.0, description="c: land nearer than this adds a penalty to Eq. 21's "
+                                     "term (not in the paper; 0 turns it off), nm.")
+    zeta_land: float = Field(-20.0, le=0.0, description="ζ_land: that penalty with the land at d_collision; it falls "
+                                                       "linearly to 0 at c.")
     eta: float = Field(0.008, description="Path optimisation weight η (Eq. 22).")
     eta_h: float = Field(5.0, gt=0.0, description="Path optimisation hyperparameter η_h (Eq. 22).")
 
@@ -78,27 +85,29 @@ def obstacle_distance(land_nm: np.ndarray, range_nm: np.ndarray, active: np.ndar
     return np.minimum(land_nm, np.where(others, range_nm, np.inf).min(axis=-1))
 
 
-def compute_rewards(d_obstacle_nm: np.ndarray, d_goal_nm: np.ndarray, prev_d_goal_nm: np.ndarray, steps: np.ndarray,
-                    radar_nm: np.ndarray, domain_radii: np.ndarray, compliance: np.ndarray, active: np.ndarray,
-                    heading_error: np.ndarray, cfg: RewardConfig) -> RewardTerms:
-    """All of Eq. 18-23 for every ship, (B, N) each. Distances in nm; ``steps`` (B, N) is m of Eq. 22; ``radar_nm``
+def compute_rewards(d_obstacle_nm: np.ndarray, land_nm: np.ndarray, d_goal_nm: np.ndarray, prev_d_goal_nm: np.ndarray,
+                    steps: np.ndarray, radar_nm: np.ndarray, domain_radii: np.ndarray, compliance: np.ndarray,
+                    active: np.ndarray, heading_error: np.ndarray, cfg: RewardConfig) -> RewardTerms:
+    """All of Eq. 18-23 for every ship, (B, N) each. Distances in nm; ``land_nm`` (B, N) the land part of
+    ``d_obstacle_nm``, exact up to at least ``cfg.land_clearance_nm``; ``steps`` (B, N) is m of Eq. 22; ``radar_nm``
     and ``domain_radii`` (B, N, n) are ξ_i and r_θi; ``compliance`` (B, N, N) the ``Compliance`` of each observer
     toward each TS (``EncounterReport.compliance``); ``heading_error`` (B, N) ψ_e, rad."""
     f64 = np.float64
     beta = cfg.beta * (NM if cfg.guided_distance_unit == "m" else 1.0)  # Eq. 19 with d in the chosen unit
     out = np.empty((6,) + np.shape(d_goal_nm))
-    _reward_kernel(*(np.ascontiguousarray(a, f64) for a in (d_obstacle_nm, d_goal_nm, prev_d_goal_nm, steps, radar_nm,
-                                                              domain_radii)),
+    _reward_kernel(*(np.ascontiguousarray(a, f64) for a in (d_obstacle_nm, land_nm, d_goal_nm, prev_d_goal_nm, steps,
+                                                              radar_nm, domain_radii)),
                    np.ascontiguousarray(compliance, np.int8), np.ascontiguousarray(active, np.bool_),
                    np.ascontiguousarray(heading_error, f64), cfg.r_collision, cfg.r_goal, cfg.d_collision_nm,
                    cfg.d_goal_nm, beta, cfg.course_keeping, cfg.gamma, cfg.gamma_h, cfg.zeta,
-                   cfg.domain_depth_scale_nm2, cfg.eta, cfg.eta_h, out)
+                   cfg.domain_depth_scale_nm2, cfg.land_clearance_nm, cfg.zeta_land, cfg.eta, cfg.eta_h, out)
     return RewardTerms(*out)
 
 
 @numba.njit(cache=True)
-def _reward_kernel(d_obs, d_goal, prev_d_goal, steps, radar, radii, compliance, active, heading_error, r_collision,
-                   r_goal, d_collision, goal_radius, beta, kappa, gamma, gamma_h, zeta, depth_scale, eta, eta_h, out):
+def _reward_kernel(d_obs, land, d_goal, prev_d_goal, steps, radar, radii, compliance, active, heading_error,
+                   r_collision, r_goal, d_collision, goal_radius, beta, kappa, gamma, gamma_h, zeta, depth_scale,
+                   clearance, zeta_land, eta, eta_h, out):
     B, N = d_goal.shape
     for b in range(B):
         for i in range(N):
@@ -135,6 +144,8 @@ def _reward_kernel(d_obs, d_goal, prev_d_goal, steps, radar, radii, compliance, 
                     squares += depth * depth
                     violated = True
             domain = zeta * np.exp(squares / depth_scale) if violated else 0.0
+            if land[b, i] < clearance and clearance > d_collision:  # land clearance, off at c = 0
+                domain += zeta_land * min(1.0, (clearance - land[b, i]) / (clearance - d_collision))
             # Eq. 22
             path = 0.0 if reached else -eta * steps[b, i] / eta_h
             out[0, b, i], out[1, b, i], out[2, b, i], out[3, b, i], out[4, b, i] = ending, guided, colregs, domain, path

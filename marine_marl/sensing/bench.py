@@ -84,8 +84,8 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
         assess_encounters(pos, vel, heading, active, radii, state, enc_cfg, area, out=report)
         t3 = time.perf_counter()
         grid.nearest_distance(chart_id, pos, active, rewards.d_collision_nm, out=land)
-        compute_rewards(obstacle_distance(land, report.range_nm, active), d_goal, d_goal + 0.01, steps, lengths, radii,
-                        report.compliance, active, heading_error, rewards)
+        compute_rewards(obstacle_distance(land, report.range_nm, active), land, d_goal, d_goal + 0.01, steps, lengths,
+                        radii, report.compliance, active, heading_error, rewards)
         t4 = time.perf_counter()
         clock += np.array([t1 - t0, t2 - t1, t3 - t2, t4 - t3])
 
