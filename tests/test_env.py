@@ -86,6 +86,15 @@ def test_nan_action_names_the_agent():
         env.step({"os": [np.nan, 10.0]})
 
 
+def test_a_land_clearance_inside_the_collision_distance_is_refused():
+    from marine_marl.env.config import env_config
+
+    head_on = [load_scenario(ROOT / "scenarios/table3_head_on.yaml")]
+    World(head_on, env_config(rewards={"land_clearance_nm": 0.25}))  # beyond d_collision 0.136 nm: accepted
+    with pytest.raises(InputError, match="rewards.land_clearance_nm: 0.1 nm must exceed the collision distance"):
+        World(head_on, env_config(rewards={"land_clearance_nm": 0.1}))
+
+
 def test_unknown_agent_raises():
     env = marine_marl.parallel_env(ROOT / "scenarios/table3_head_on.yaml")
     env.reset(seed=0)

@@ -70,8 +70,9 @@ def test_colregs_cases():
                       [C.COMPLIANT, C.COMPLIANT], [C.IMMEDIATE_DANGER, C.COMPLIANT], [0, 0]]
     d_goal = np.full((7, 3), 2.0)
     d_goal[6, 0] = 0.05
-    terms = compute_rewards(np.ones((7, 3)), np.ones((7, 3)), d_goal, d_goal, np.zeros((7, 3)), np.full((7, 3, N_LINES), 5.0),
-                            np.full((7, 3, N_LINES), 0.2), comp, np.ones((7, 3), bool), np.zeros((7, 3)), CFG)
+    terms = compute_rewards(np.ones((7, 3)), np.ones((7, 3)), d_goal, d_goal, np.zeros((7, 3)),
+                            np.full((7, 3, N_LINES), 5.0), np.full((7, 3, N_LINES), 0.2), comp, np.ones((7, 3), bool),
+                            np.zeros((7, 3)), CFG)
     np.testing.assert_allclose(terms.colregs[:, 0], [2.0 / 2.0,  # no TS in the action area: γ_h / d
                                                      6.0 * 2.0,  # compliant: +γ d
                                                      -6.0 * 2.0,  # violating: −γ d

@@ -92,6 +92,10 @@ class World:
         if len(d_col) > 1 or len(d_goal) > 1:
             raise InputError("scenarios batched together must share collision_distance_nm and goal_distance_nm")
         self.reward_cfg = cfg.rewards.model_copy(update={"d_collision_nm": d_col.pop(), "d_goal_nm": d_goal.pop()})
+        c = self.reward_cfg.land_clearance_nm
+        if 0.0 < c <= self.reward_cfg.d_collision_nm:  # the penalty grows from c to d_collision, so c must lie beyond
+            raise InputError(f"{c} nm must exceed the collision distance ({self.reward_cfg.d_collision_nm} nm), or be 0 "
+                             "(off)", file=self.scenarios[0].name, key="rewards.land_clearance_nm")
         self.n_lines = cfg.radar.n_lines
         self.bearings = cfg.radar.bearings()
 

@@ -144,7 +144,7 @@ def _reward_kernel(d_obs, land, d_goal, prev_d_goal, steps, radar, radii, compli
                     squares += depth * depth
                     violated = True
             domain = zeta * np.exp(squares / depth_scale) if violated else 0.0
-            if land[b, i] < clearance and clearance > d_collision:  # land clearance, off at c = 0
+            if land[b, i] < clearance:  # land clearance, off at c = 0 (World checks c > d_collision)
                 domain += zeta_land * min(1.0, (clearance - land[b, i]) / (clearance - d_collision))
             # Eq. 22
             path = 0.0 if reached else -eta * steps[b, i] / eta_h
