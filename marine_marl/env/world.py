@@ -24,7 +24,7 @@ from marine_marl.geo.segment_index import SegmentGrid
 from marine_marl.rewards.terms import RewardTerms, compute_rewards
 from marine_marl.scenario import Scenario
 from marine_marl.sensing.encounter import Encounter, EncounterReport, EncounterState, assess_encounters
-from marine_marl.sensing.radar import cast_radar
+from marine_marl.sensing.radar import cast_radar, farthest_in_sight
 from marine_marl.sensing.ship_domain import domain_radii
 from marine_marl.units import KN, NM, kn_to_ms, ms_to_kn, wrap_pi
 from marine_marl.vessel import load_vessel_type
@@ -126,6 +126,7 @@ class World:
         k = max(len(s.route) for row in ships for s in row)
         self.route = np.array([[[*s.route, *[s.goal] * (k - len(s.route))] for s in row] for row in ships])
         self.route_len = np.array([[len(s.route) for s in row] for row in ships])
+        self.in_sight = np.array([[s.waypoints_in_sight for s in row] for row in ships])
         self.controller_of = np.array([[s.controller for s in row] for row in ships])
         self.max_steps = np.array([sc.max_steps for sc in self.scenarios])
         self.dt_s = self.scenarios[0].dt_s
@@ -188,7 +189,7 @@ class World:
         self.rng = [np.random.default_rng(s) for s in np.random.SeedSequence([self._seed, 1]).spawn(B)]
         self._restart(np.ones(B, bool))
         self._sense()
-        self.prev_d_goal = self.d_goal.copy()
+        self.prev_d_to_go = self.d_to_go.copy()
         return self.observations()
 
     def _restart(self, envs: np.ndarray) -> None:
@@ -292,14 +293,20 @@ class World:
         self.course = self._course()
         assess_encounters(self.pos, self.vel_kn, self.course, self.active, self.domain,
                           self.enc_state, cfg.encounter, cfg.action_area, out=self.report)
-        self._goal_geometry()
-        # route following for scripted ships: pass a route point within the acceptance circle
+        # route following: a route point within the acceptance circle is passed, the next one steered for
         if self.route.shape[2] > 1:
             target = self.target
             passed = (np.hypot(target[..., 0] - self.pos[..., 0], target[..., 1] - self.pos[..., 1])
                       < cfg.waypoint_acceptance_nm) & (self.route_idx < self.route_len - 1)
             self.leg_start = np.where(passed[..., None], target, self.leg_start)
             self.route_idx = self.route_idx + passed
+            if self.in_sight.any():  # a later route point in sight is steered for at once
+                ahead = farthest_in_sight(self.grid, self.chart_id, self.pos, self.route, self.route_idx,
+                                          self.route_len, self.active & self.in_sight, cfg.route_sight_clearance_nm)
+                skipped = ahead > self.route_idx
+                self.leg_start = np.where(skipped[..., None], self.pos, self.leg_start)
+                self.route_idx = ahead
+        self._goal_geometry()
 
     @property
     def target(self) -> np.ndarray:
@@ -313,7 +320,7 @@ class World:
         hit_ship = was_active & (ship_nm <= d_col)
         grounded = was_active & (self.land_nm <= d_col) & ~hit_ship
         reached = was_active & (self.d_goal <= self.reward_cfg.d_goal_nm) & ~hit_ship & ~grounded
-        rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.land_nm, self.d_goal, self.prev_d_goal,
+        rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.land_nm, self.d_to_go, self.prev_d_to_go,
                                   self.goal_steps, self.radar, self.domain, self.report.compliance, was_active,
                                   self.heading_error, self.reward_cfg)
         leaving = None
@@ -339,7 +346,7 @@ class World:
         if leaving is not None:
             self.active &= ~leaving
             self._traffic_enters()
-        self.prev_d_goal = self.d_goal.copy()
+        self.prev_d_to_go = self.d_to_go.copy()
         return StepResult(obs, rewards, terminated, truncated, ended, restarted)
 
     def _new_goals(self, reached: np.ndarray) -> None:
@@ -388,9 +395,13 @@ class World:
     def _place(self, b: int, ships: Sequence) -> None:
         """Env b's ships start from ``ships`` (one per real ship, in order); a padded slot copies the last, as in
         ``__init__``."""
-        n, k = int(self.real[b].sum()), self.route.shape[2]
-        if len(ships) != n or any(len(s.route) > k for s in ships):
-            raise ValueError(f"ship_placer gave {len(ships)} ships for env {b}'s {n}, or a route over {k} points")
+        n = int(self.real[b].sum())
+        if len(ships) != n:
+            raise ValueError(f"ship_placer gave {len(ships)} ships for env {b}'s {n}")
+        k = max(self.route.shape[2], *(len(s.route) for s in ships))
+        if k > self.route.shape[2]:  # a longer route than any so far: every route padded with its goal
+            grow = ((0, 0), (0, 0), (0, k - self.route.shape[2]), (0, 0))
+            self.route, self._scenario_route = (np.pad(r, grow, mode="edge") for r in (self.route, self._scenario_route))
         for i in range(self.n_ships):
             s = ships[min(i, n - 1)]
             self.start[b, i] = s.start
@@ -398,6 +409,7 @@ class World:
             self._scenario_goal[b, i] = s.goal
             self._scenario_route[b, i] = [*s.route, *[s.goal] * (k - len(s.route))]
             self.route_len[b, i] = len(s.route)
+            self.in_sight[b, i] = s.waypoints_in_sight
 
     def _enter(self, b: int, i: int, start, goal, speed_kn: float) -> None:
         """TS i of env b enters at ``start`` (nm), heading for ``goal`` at ``speed_kn``, its encounters forgotten:
@@ -438,7 +450,7 @@ class World:
         obs[..., :n] = self.radar
         obs[..., n:n + 2] = self.command
         obs[..., n + 2] = np.degrees(self.heading_error)
-        obs[..., n + 3] = np.minimum(self.d_goal, self.cfg.goal_distance_cap_nm)
+        obs[..., n + 3] = np.minimum(self.d_target, self.cfg.goal_distance_cap_nm)
         obs[..., n + 4] = self.collided
         if contacts:
             obs[..., n + N_OS_STATE:] = self.radar_contacts()
@@ -467,10 +479,19 @@ class World:
         return out.reshape(B, N, 3 * n)
 
     def _goal_geometry(self) -> None:
-        """Each ship's distance to its goal (nm) and heading error ψ_e (Eq. 16, rad: the goal's bearing minus the
-        heading, + when the goal is to starboard), (B, N): the observation's and the reward's, computed once."""
+        """Each ship's distance to its goal (nm, the ending's), to the route point it steers for (nm) and heading error
+        ψ_e to that point (Eq. 16, rad: its bearing minus the heading, + when it is to starboard), the observation's,
+        and the distance to go (nm, on to that point and along the rest of the route), Eq. 19-20's, (B, N). Without
+        waypoints the route point is the goal and the three distances are one."""
         dx, dy = self.goal[..., 0] - self.pos[..., 0], self.goal[..., 1] - self.pos[..., 1]
-        self.d_goal = np.hypot(dx, dy)
+        self.d_goal = self.d_target = self.d_to_go = np.hypot(dx, dy)
+        if self.route.shape[2] > 1:  # a waypoint stands in for the goal until it is passed
+            dx, dy = self.target[..., 0] - self.pos[..., 0], self.target[..., 1] - self.pos[..., 1]
+            self.d_target = np.hypot(dx, dy)
+            legs = np.hypot(*np.moveaxis(np.diff(self.route, axis=2), -1, 0))  # (B, N, K - 1)
+            beyond = np.cumsum(legs[..., ::-1], axis=-1)[..., ::-1]  # route length from point j to the goal
+            beyond = np.concatenate([beyond, np.zeros_like(beyond[..., :1])], axis=-1)
+            self.d_to_go = self.d_target + np.take_along_axis(beyond, self.route_idx[..., None], -1)[..., 0]
         self.heading_error = wrap_pi(np.arctan2(dx, dy) - self.heading)
 
     def observation_bounds(self, contacts: bool | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -149,6 +149,8 @@ class GeneratorConfig(_Config):
                                                            "come within start_separation in this time.")
     weather: bool = Field(False, description="Table 2 wind and waves; off: training is in still water (§4.1).")
     route_cell_nm: float = Field(0.05, gt=0.0, description="Grid cell of the OS's route search.")
+    os_waypoints: bool = Field(False, description="The OS is given its route's turning points as waypoints, a voyage "
+                                                  "plan to follow to its goal; off: the goal alone (§4.2).")
     max_tries: int = Field(50, ge=1, description="OS placements before giving up.")
     ts_tries: int = Field(200, ge=1, description="Draws per TS before a new OS placement.")
     traffic_tries: int = Field(10, ge=1, description="Draws per TS entering as traffic (``meet_again``); when all fail "
@@ -557,8 +559,10 @@ def place_ships(chart: Chart, seed: int, n_ts: int, purpose: Purpose = "train", 
         start, goal, route = placed_os
         os_course = math.atan2(*(route[1] - route[0]))
         placed = [(start, _unit(os_course) * cfg.os_speed_kn)]  # positions (nm) and velocities (nm/h)
-        ships = [Ship(id="os", role="own", start=tuple(start), goal=tuple(goal), speed_kn=cfg.os_speed_kn,
-                      heading_deg=round(math.degrees(os_course) % 360.0, 2), controller=os_controller)]
+        waypoints = [tuple(np.round(p, 4)) for p in route[1:-1]] if cfg.os_waypoints else []
+        ships = [Ship(id="os", role="own", start=tuple(start), goal=tuple(goal), waypoints=waypoints,
+                      waypoints_in_sight=bool(waypoints), speed_kn=cfg.os_speed_kn, heading_deg=round(math.degrees(os_course) % 360.0, 2),
+                      controller=os_controller)]
         encounters = []
         for k in range(n_ts):
             ts = _place_ts(rng, chart, route, placed, cfg, d_sep, cfg.ts_tries)

@@ -36,6 +36,9 @@ class Ship(_Strict):
     goal: Point | None = Field(None, description="Goal [x, y], nm. Default: the last waypoint.")
     waypoints: list[Point] = Field(default_factory=list,
                                    description="Points to pass before the goal, nm; the route is waypoints then goal.")
+    waypoints_in_sight: bool = Field(False, description="Steer for the farthest route point in sight (the env's "
+                                     "route_sight_clearance_nm) instead of each in turn: a voyage plan's turning "
+                                     "points, which a ship pushed off its route need not go back to.")
     heading_deg: float | None = Field(None, description="Initial heading, compass deg. Default: toward the route's "
                                                         "first point.")
     speed_kn: float = Field(ge=0.0, description="Initial and commanded speed, kn.")

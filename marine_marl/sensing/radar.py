@@ -240,3 +240,43 @@ def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, shi
                 lengths[b, i, m] = t
                 hit[b, i, m] = RadarHit.LAND
                 ship[b, i, m] = -1
+
+
+def farthest_in_sight(grid: SegmentGrid, chart_id, pos: np.ndarray, route: np.ndarray, route_idx: np.ndarray,
+                      route_len: np.ndarray, active: np.ndarray, clearance_nm: float) -> np.ndarray:
+    """(B, N) int: for each active ship, the farthest of its route points from ``route_idx`` on that is in sight: the
+    straight line to it, and its two parallels ``clearance_nm`` to either side, meet no land. ``route_idx`` itself
+    where none beyond it is. ``route`` (B, N, K, 2) nm with ``route_len`` (B, N) points each."""
+    B, N = pos.shape[:2]
+    out = np.array(route_idx, dtype=np.int64)
+    _sight_kernel(grid.kernel_args(), np.ascontiguousarray(np.broadcast_to(np.asarray(chart_id, np.int64), (B,))),
+                  np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(route, dtype=np.float64),
+                  np.ascontiguousarray(route_len, dtype=np.int64), np.ascontiguousarray(active, dtype=np.bool_),
+                  float(clearance_nm), out)
+    return out
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _sight_kernel(grid, chart_id, pos, route, route_len, active, clearance, out):
+    for b in range(pos.shape[0]):
+        k = chart_id[b]
+        for i in range(pos.shape[1]):
+            if not active[b, i]:
+                continue
+            ox, oy = pos[b, i, 0], pos[b, i, 1]
+            for j in range(route_len[b, i] - 1, out[b, i], -1):  # farthest first: the first in sight wins
+                dx, dy = route[b, i, j, 0] - ox, route[b, i, j, 1] - oy
+                d = np.sqrt(dx * dx + dy * dy)
+                if d == 0.0:
+                    out[b, i] = j
+                    break
+                dx, dy = dx / d, dy / d
+                seen = True
+                for side in (-1.0, 0.0, 1.0):  # the line and its parallels, offset across it
+                    sx, sy = ox - side * clearance * dy, oy + side * clearance * dx
+                    if cast_ray(grid, k, sx, sy, dx, dy, d) < d:
+                        seen = False
+                        break
+                if seen:
+                    out[b, i] = j
+                    break
