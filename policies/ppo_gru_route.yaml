@@ -1,0 +1,13 @@
+# The tenth leg of policies/ppo_gru.pt (policies/README.md), resuming the ninth: the ninth leg's settings, with the
+# OS given its planned route's turning points as waypoints (docs/model.md, "Voyage plan"), steering for the
+# farthest in sight; the learning rate lowered linearly from 1e-4 to 0 over the leg's 16 M steps.
+waters:
+  goal: {min_nm: 1.5, max_nm: 8.0}
+  generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}, os_waypoints: true}
+  new_ships: true
+  env: {rewards: {r_collision: -6000.0, land_clearance_nm: 0.25, zeta_land: -20.0}, contacts: true}
+learner:
+  gamma: 0.99
+  learning_rate: 1.0e-4
+  lr_anneal_steps: [88014848, 104000000]
+  bound_coef: 1.0
