@@ -6,8 +6,8 @@ Run with ``python maps/build_benchmark_waters.py`` (no arguments; it needs the o
 * ``maps/benchmark/NAME.geojson``: one chart per window, in the format of ``maps/README.md``, cut from GSHHG by
   ``build_charts.extract_region`` (the same reader and writer as the verification charts; no simplification);
 * ``maps/benchmark/index.json``: name, bbox, origin, source and a few figures per window;
-* ``scenarios/benchmark/NAME_tsK.yaml``: per window one scenario for each of ``BENCHMARK.ts_counts``, with ships placed by
-  ``marine_marl.scenario.generate.place_ships`` in the ``"benchmark"`` seed space (seed = the window's number - 1).
+* ``scenarios/benchmark/NAME_tsK.yaml``: per window one scenario for each of ``BENCHMARK.ts_counts``, with ships placed
+  by ``marine_marl.scenario.generate.place_ships`` in the ``"benchmark"`` seed space (seed = the window's number - 1).
 
 How the windows are chosen (all draws from ``BENCHMARK.seed``; a rerun gives the same bytes for fixed package versions):
 

@@ -94,8 +94,8 @@ class World:
         self.reward_cfg = cfg.rewards.model_copy(update={"d_collision_nm": d_col.pop(), "d_goal_nm": d_goal.pop()})
         c = self.reward_cfg.land_clearance_nm
         if 0.0 < c <= self.reward_cfg.d_collision_nm:  # the penalty grows from c to d_collision, so c must lie beyond
-            raise InputError(f"{c} nm must exceed the collision distance ({self.reward_cfg.d_collision_nm} nm), or be 0 "
-                             "(off)", file=self.scenarios[0].name, key="rewards.land_clearance_nm")
+            raise InputError(f"{c} nm must exceed the collision distance ({self.reward_cfg.d_collision_nm} nm), or be "
+                             "0 (off)", file=self.scenarios[0].name, key="rewards.land_clearance_nm")
         self.n_lines = cfg.radar.n_lines
         self.bearings = cfg.radar.bearings()
 
@@ -355,7 +355,7 @@ class World:
             goal = np.asarray(self.goal_sampler(b, i, self.pos[b, i], self.rng[b]), dtype=np.float64)
             self.goal[b, i] = goal
             self.route[b, i] = goal
-            self.route_idx[b, i] = 0
+            self.route_idx[b, i] = self.route_len[b, i] - 1  # the route's last point, so nothing is left to pass
             self.leg_start[b, i] = self.pos[b, i]
             self.hold_heading[b, i] = np.arctan2(*(goal - self.pos[b, i]))
         self.goal_steps[reached] = 0
@@ -401,7 +401,8 @@ class World:
         k = max(self.route.shape[2], *(len(s.route) for s in ships))
         if k > self.route.shape[2]:  # a longer route than any so far: every route padded with its goal
             grow = ((0, 0), (0, 0), (0, k - self.route.shape[2]), (0, 0))
-            self.route, self._scenario_route = (np.pad(r, grow, mode="edge") for r in (self.route, self._scenario_route))
+            self.route, self._scenario_route = (np.pad(r, grow, mode="edge")
+                                                for r in (self.route, self._scenario_route))
         for i in range(self.n_ships):
             s = ships[min(i, n - 1)]
             self.start[b, i] = s.start
@@ -421,7 +422,7 @@ class World:
         self.pos[b, i] = start
         self.goal[b, i] = self.route[b, i] = goal
         self.leg_start[b, i] = start
-        self.route_idx[b, i] = 0
+        self.route_idx[b, i] = self.route_len[b, i] - 1
         self.hold_heading[b, i], self.hold_speed_kn[b, i] = psi, speed_kn
         self.command[b, i] = 0.0, speed_kn
         self.enc_state.encounter[b, i, :] = self.enc_state.encounter[b, :, i] = Encounter.NONE

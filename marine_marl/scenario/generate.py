@@ -561,8 +561,8 @@ def place_ships(chart: Chart, seed: int, n_ts: int, purpose: Purpose = "train", 
         placed = [(start, _unit(os_course) * cfg.os_speed_kn)]  # positions (nm) and velocities (nm/h)
         waypoints = [tuple(np.round(p, 4)) for p in route[1:-1]] if cfg.os_waypoints else []
         ships = [Ship(id="os", role="own", start=tuple(start), goal=tuple(goal), waypoints=waypoints,
-                      waypoints_in_sight=bool(waypoints), speed_kn=cfg.os_speed_kn, heading_deg=round(math.degrees(os_course) % 360.0, 2),
-                      controller=os_controller)]
+                      waypoints_in_sight=bool(waypoints), speed_kn=cfg.os_speed_kn,
+                      heading_deg=round(math.degrees(os_course) % 360.0, 2), controller=os_controller)]
         encounters = []
         for k in range(n_ts):
             ts = _place_ts(rng, chart, route, placed, cfg, d_sep, cfg.ts_tries)

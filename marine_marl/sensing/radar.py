@@ -14,6 +14,7 @@ walks the chart's segment grid from the ship outward, jumping across empty block
 farther than a ship it already sees. Ended ships (``active`` False) are invisible and their lines read the full range.
 The ray walk lives here rather than in ``geo.segment_index`` because numba's cache checks only the file of the function
 it compiles: a kernel inlining code from another file would keep running a stale copy of it.
+``farthest_in_sight`` (the route point a ship with a voyage plan steers for) walks the same rays.
 """
 
 from __future__ import annotations
