@@ -316,3 +316,18 @@ def test_training_waters_can_be_windows_of_real_shoreline(tmp_path):
     with pytest.raises(InputError) as e:
         training_env(TrainingWatersConfig(n_envs=2, chart_share=0.5, chart_waters=str(tmp_path)), seed=0)
     assert str(tmp_path / "index.json") in str(e.value) and "waters.chart_waters" in str(e.value)
+
+
+def test_training_waters_can_be_open_water():
+    cfg = TrainingWatersConfig(n_envs=6, ts_counts=(2,), new_ships=True)
+    plain = training_env(cfg, seed=0).world
+    w = training_env(cfg.model_copy(update={"open_share": 0.5}), seed=0).world
+    open_envs = [b for b in range(w.n_envs) if w.charts[w.chart_id[b]].name == "open_water"]
+    assert 0 < len(open_envs) < w.n_envs  # about half, drawn per env
+    chart = w.charts[w.chart_id[open_envs[0]]]
+    assert chart.land.is_empty and chart.box.area == pytest.approx(8.0 * 8.0)  # the generator's box, no land
+    assert len({w.chart_id[b] for b in open_envs}) == 1  # one chart shared
+    closed = [b for b in range(w.n_envs) if b not in open_envs]
+    assert np.array_equal(w.start[closed], plain.start[closed])  # the other envs keep their waters and ships
+    w.reset(0)
+    assert (w.radar[open_envs, 0] > 0.0).all()  # ships placed in it, in water

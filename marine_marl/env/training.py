@@ -51,6 +51,9 @@ class TrainingWatersConfig(BaseModel):
     chart_waters: str = Field("maps/training", description="Folder of the chart-derived training windows "
                               "(``index.json`` and a GeoJSON per window; ``maps/build_benchmark_waters.py "
                               "--training``), relative to the working directory.")
+    open_share: float = Field(0.0, ge=0.0, le=1.0, description="Share of the environments (each drawn with this "
+                              "probability) whose waters are open water, the generator's box with no land, as in "
+                              "the Table 3 encounters (docs/model.md, \"Open-water training waters\").")
     new_ships: bool = Field(False, description="Each episode starts from a fresh placement of the OS and its TSs "
                             "in the env's waters (``place_ships``, drawn from the env's stream), instead of the "
                             "same start, goal and TSs every episode (docs/model.md, \"Episode starts\").")
@@ -64,9 +67,16 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
         windows = _chart_windows(cfg.chart_waters)
         pick = rng.integers(len(windows), size=cfg.n_envs)
         on_chart = rng.random(cfg.n_envs) < cfg.chart_share
+    open_water = None
+    if cfg.open_share > 0.0:  # drawn after the rest, so that other settings keep their draws
+        on_open = ~on_chart & (rng.random(cfg.n_envs) < cfg.open_share)
+        open_water = Chart.open_water(cfg.generator.waters.side_nm / 2.0, cfg.generator.waters.origin)
     scenarios = []
     for b, n in enumerate(counts):
-        if on_chart[b]:
+        if open_water is not None and on_open[b]:  # one chart, shared by every open env
+            scenarios.append(scenario_in(open_water, cfg.generator.waters.origin, seed * cfg.n_envs + b, int(n),
+                                         "train", cfg.generator))
+        elif on_chart[b]:
             path, origin = windows[pick[b]]
             if path not in read:  # a window's chart is read once and shared by its envs
                 read[path] = Chart.from_geojson(path, origin)
