@@ -67,22 +67,23 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
         windows = _chart_windows(cfg.chart_waters)
         pick = rng.integers(len(windows), size=cfg.n_envs)
         on_chart = rng.random(cfg.n_envs) < cfg.chart_share
-    open_water = None
+    on_open = np.zeros(cfg.n_envs, bool)
     if cfg.open_share > 0.0:  # drawn after the rest, so that other settings keep their draws
         on_open = ~on_chart & (rng.random(cfg.n_envs) < cfg.open_share)
-        open_water = Chart.open_water(cfg.generator.waters.side_nm / 2.0, cfg.generator.waters.origin)
+        open_water = Chart.open_water(cfg.generator.waters.side_nm / 2.0, cfg.generator.waters.origin)  # one, shared
     scenarios = []
     for b, n in enumerate(counts):
-        if open_water is not None and on_open[b]:  # one chart, shared by every open env
-            scenarios.append(scenario_in(open_water, cfg.generator.waters.origin, seed * cfg.n_envs + b, int(n),
-                                         "train", cfg.generator))
+        if on_open[b]:
+            chart, origin = open_water, cfg.generator.waters.origin
         elif on_chart[b]:
             path, origin = windows[pick[b]]
             if path not in read:  # a window's chart is read once and shared by its envs
                 read[path] = Chart.from_geojson(path, origin)
-            scenarios.append(scenario_in(read[path], origin, seed * cfg.n_envs + b, int(n), "train", cfg.generator))
+            chart = read[path]
         else:
             scenarios.append(generate_scenario(seed * cfg.n_envs + b, int(n), "train", cfg.generator))
+            continue
+        scenarios.append(scenario_in(chart, origin, seed * cfg.n_envs + b, int(n), "train", cfg.generator))
     env = OwnShipVecEnv(scenarios, cfg.env, goal_sampler=None)
     charts, chart_id = env.world.charts, env.world.chart_id
     env.world.goal_sampler = lambda b, i, pos, g: sample_goal(charts[chart_id[b]], pos, g, cfg.goal)

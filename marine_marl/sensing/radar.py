@@ -69,11 +69,16 @@ def cast_radar(grid: SegmentGrid, chart_id, pos: np.ndarray, heading: np.ndarray
                                                       np.empty((B, N, cfg.n_lines), np.int32))
     sin_rel, cos_rel, sin_min_half = _line_constants(cfg.n_lines, cfg.min_half_angle)
     kernel = _radar_parallel if parallel else _radar_serial
-    kernel(grid.kernel_args(), np.ascontiguousarray(np.broadcast_to(np.asarray(chart_id, dtype=np.int64), (B,))),
+    kernel(grid.kernel_args(), _chart_ids(chart_id, B),
            np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(heading, dtype=np.float64),
            np.ascontiguousarray(active, dtype=np.bool_), sin_rel, cos_rel, cfg.range_nm, cfg.ship_radius_nm,
            sin_min_half, lengths, hit, ship)
     return lengths, hit, ship
+
+
+def _chart_ids(chart_id, n_envs: int) -> np.ndarray:
+    """(B,) int64: each env's chart in the grid; a scalar names one chart for every env."""
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(chart_id, dtype=np.int64), (n_envs,)))
 
 
 @lru_cache(maxsize=8)
@@ -250,7 +255,7 @@ def farthest_in_sight(grid: SegmentGrid, chart_id, pos: np.ndarray, route: np.nd
     where none beyond it is. ``route`` (B, N, K, 2) nm with ``route_len`` (B, N) points each."""
     B, N = pos.shape[:2]
     out = np.array(route_idx, dtype=np.int64)
-    _sight_kernel(grid.kernel_args(), np.ascontiguousarray(np.broadcast_to(np.asarray(chart_id, np.int64), (B,))),
+    _sight_kernel(grid.kernel_args(), _chart_ids(chart_id, B),
                   np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(route, dtype=np.float64),
                   np.ascontiguousarray(route_len, dtype=np.int64), np.ascontiguousarray(active, dtype=np.bool_),
                   float(clearance_nm), out)
