@@ -17,7 +17,7 @@ from marine_marl.learning.checkpoint import Policy
 from marine_marl.learning.vec_env import unit_to_box
 from marine_marl.scenario import load_scenario
 
-EVERY_ACTION_AREA = EnvConfig(speed_authority="action_area")
+EVERY_ACTION_AREA = EnvConfig(speed_authority="action_area", transit_autopilot=False)  # the policy steers throughout
 
 
 def speed_means(policy_path, scenario_paths) -> tuple[np.ndarray, np.ndarray]:

@@ -4,10 +4,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 
+from marine_marl.controllers.autopilot import Autopilot
 from marine_marl.env import World
 from marine_marl.env.config import EnvConfig
-from marine_marl.evaluation.runner import run_episode
+from marine_marl.evaluation.runner import run_episode, with_controllers
+from marine_marl.geo.chart import Chart
+from marine_marl.geo.projection import LocalProjection
 from marine_marl.learning.checkpoint import Policy
 from marine_marl.scenario import load_scenario
 
@@ -40,6 +44,55 @@ def test_shipped_ppo_gru_crosses_the_narrow_channel():
     ep = run_episode(load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml"),
                      {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
     assert ep.outcome[0] == "goal"
+
+
+def _policy_world(scenario, **config):
+    sc = with_controllers(scenario, {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
+    w = World([sc], EnvConfig(**config))
+    w.reset(0)
+    return w
+
+
+def _autopilot_rudder(w):
+    """The autopilot's rudder (deg) toward the OS's goal from the state before a step."""
+    return Autopilot(w.vessels).rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg,
+                                           w.dt_s)[0, 0]
+
+
+def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area():
+    head_on = load_scenario(ROOT / "scenarios/table3_head_on.yaml")
+    raw = _policy_world(head_on, transit_autopilot=False)
+    raw.step()
+    assert raw.command[0, 0, 0] > 2.0  # the policy's own first command bears away (docs/benchmarks.md)
+    w = _policy_world(head_on)
+    assert abs(np.degrees(w.heading_error[0, 0])) < 1e-6  # it starts on its goal's bearing: no rudder wanted
+    steps = 0
+    while not w.report.n_in_action_area[0, 0]:
+        want = _autopilot_rudder(w)
+        w.step()
+        assert w.command[0, 0, 0] == want
+        steps += 1
+    assert steps > 50 and abs(np.degrees(w.heading_error[0, 0])) < 2.0  # on its course at the entry
+    # from the entry on the policy steers (Rule 14: it alters to starboard)
+    rudders = []
+    while w.report.n_in_action_area[0, 0]:
+        want = _autopilot_rudder(w)
+        w.step()
+        rudders.append(w.command[0, 0, 0] - want)
+    assert max(np.abs(rudders)) > 0.5
+
+
+def test_the_transit_autopilot_leaves_the_policy_to_steer_round_land():
+    # alone in open water but for an island 2 nm ahead, across the track to the goal: the policy steers
+    sc = load_scenario(ROOT / "scenarios/table3_head_on.yaml")
+    sc = sc.model_copy(update={"ships": sc.ships[:1]})
+    box = shapely.box(-10.0, -10.0, 10.0, 10.0)
+    sc._chart = Chart("island", water=box.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), box=box,
+                      projection=LocalProjection(0.0, 0.0))
+    w = _policy_world(sc)
+    want = _autopilot_rudder(w)
+    w.step()
+    assert w.command[0, 0, 0] != want and w.command[0, 0, 0] > 2.0
 
 
 def test_speed_mean_script_reads_the_mean_that_drives_the_own_ship():

@@ -32,9 +32,9 @@ def _in_sight(chart, pos, route, idx=0, active=True, clearance=0.05):
                                  clearance)[0, 0])
 
 
-def test_a_route_point_is_in_sight_when_the_line_and_its_parallels_miss_land():
+def test_a_route_point_is_in_sight_when_the_track_to_it_keeps_clear_of_land():
     chart = _square_island()
-    # a line along y = 0.6 runs 0.1 nm above the island's top: its parallels 0.05 off miss it, 0.15 off do not
+    # a track along y = 0.6 runs 0.1 nm above the island's top: clear by 0.05 nm, not by 0.15
     assert _in_sight(chart, (-2.0, 0.6), [(-1.0, 0.6), (2.0, 0.6)], clearance=0.05) == 1
     assert _in_sight(chart, (-2.0, 0.6), [(-1.0, 0.6), (2.0, 0.6)], clearance=0.15) == 0
     # the farthest in sight wins: (2, -2) lies behind the island (the line crosses x = -0.5 at y = -0.375)
@@ -43,6 +43,20 @@ def test_a_route_point_is_in_sight_when_the_line_and_its_parallels_miss_land():
     # never back along the route, and an ended ship keeps its point
     assert _in_sight(chart, (-2.0, 0.6), [(-1.0, 0.6), (2.0, 0.6), (2.0, -2.0)], idx=2) == 2
     assert _in_sight(chart, (-2.0, 0.6), [(-1.0, 0.6), (2.0, 0.6)], active=False) == 0
+
+
+def test_an_islet_narrower_than_the_clearance_blocks_the_sight():
+    """An islet 0.1 nm across, 0.05 nm beside the track, lies wholly inside a 0.2 nm corridor: no line drawn along the
+    track need touch it, yet it is within the clearance (the b46 benchmark grounding of 2026-12-18)."""
+    box = shapely.box(-4.0, -4.0, 4.0, 4.0)
+    islet = shapely.box(0.0, 0.0, 0.1, 0.1)
+    chart = Chart("islet", water=box.difference(islet), box=box, projection=LocalProjection(0.0, 0.0))
+    track = [(2.0, 0.15)]
+    assert _in_sight(chart, (-2.0, 0.15), track, idx=-1, clearance=0.2) == -1
+    assert _in_sight(chart, (-2.0, 0.15), track, idx=-1, clearance=0.04) == 0
+    # the clearance holds round the track's end too: 0.05 nm short of the islet's west side
+    assert _in_sight(chart, (-2.0, 0.05), [(-0.05, 0.05)], idx=-1, clearance=0.04) == 0
+    assert _in_sight(chart, (-2.0, 0.05), [(-0.05, 0.05)], idx=-1, clearance=0.06) == -1
 
 
 def _routed(in_sight: bool):

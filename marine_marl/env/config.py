@@ -37,6 +37,11 @@ class EnvConfig(BaseModel):
                                                              "overtaking, giving way) or is in its domain, the "
                                                              "speed held otherwise (Rule 17); action_area, while any "
                                                              "TS is in its action area (§3.3.2 read alone).")
+    transit_autopilot: bool = Field(True, description="While no TS is in its action area and the track to the point "
+                                    "it steers for keeps route_sight_clearance_nm from land, a ship driven by a "
+                                    "trained policy (policy:PATH) is steered for that point by the autopilot: the "
+                                    "action area times collision avoidance (§2.2). A caller-driven ship always keeps "
+                                    "its rudder. Off: the policy's rudder always applies.")
     contacts: bool = Field(False, description="Each radar line also reports the ship it sees, as ARPA tracking of a "
                                               "radar target would: a ship flag and the ship's velocity relative "
                                               "to the observer along and across the line (kn), after Eq. 16's "

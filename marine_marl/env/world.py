@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from marine_marl.controllers import POLICY_PREFIX, make_controller
+from marine_marl.controllers.autopilot import Autopilot
 from marine_marl.controllers.base import ShipView
 from marine_marl.env.config import EnvConfig
 from marine_marl.errors import InputError
@@ -158,6 +159,7 @@ class World:
         self._not_self = ~np.eye(N, dtype=bool)
         self._course_steps = max(1, round(self.cfg.encounter.course_window_s / self.dt_s))
         self._seed = 0
+        self._autopilot = None  # built on first use (transit_autopilot): its yaw gain runs a turning trial
 
     # --- episode ----------------------------------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> np.ndarray:
@@ -257,9 +259,11 @@ class World:
                 rows = scripted & mask
                 if rows.any():
                     command = np.where(rows[..., None], controller.act(view), command)
-            if self.learned.any():  # §3.3.2 holds for trained policies too
-                command[..., 1] = np.where(scripted & self.learned, self._authorised_speed(command[..., 1]),
-                                           command[..., 1])
+            learned = scripted & self.learned
+            if learned.any():  # §3.3.2 holds for trained policies too
+                command[..., 1] = np.where(learned, self._authorised_speed(command[..., 1]), command[..., 1])
+                if self.cfg.transit_autopilot:
+                    command[..., 0] = np.where(self._in_transit(learned), self._transit_rudder(), command[..., 0])
         self.command = np.where(self.active[..., None], command, self.command)
 
         dynamics_step(self.state, self.params, np.radians(self.command[..., 0]), kn_to_ms(self.command[..., 1]),
@@ -441,6 +445,25 @@ class World:
             duty = DUTY_TO_ACT[self.enc_state.encounter].any(axis=-1) | self.report.in_danger
             speed = np.where(crowded & ~duty, self.command[..., 1], speed)
         return np.where(crowded, speed, self.cfg.free_speed_kn)
+
+    def _in_transit(self, learned: np.ndarray) -> np.ndarray:
+        """(B, N) the policy-driven ships in transit (``transit_autopilot``): no TS in the action area, which times
+        collision avoidance (§2.2), and the point steered for in sight, so that no land needs avoiding on the way."""
+        free = learned & (self.report.n_in_action_area == 0)
+        if not free.any():
+            return free
+        B, N = free.shape
+        seen = farthest_in_sight(self.grid, self.chart_id, self.pos, self.target[:, :, None, :],
+                                 np.full((B, N), -1), np.ones((B, N), np.int64), free,
+                                 self.cfg.route_sight_clearance_nm)
+        return free & (seen == 0)
+
+    def _transit_rudder(self) -> np.ndarray:
+        """(B, N) deg: the autopilot's rudder toward the point each ship steers for."""
+        if self._autopilot is None:
+            self._autopilot = Autopilot(self.vessels)
+        return self._autopilot.rudder_deg(self.heading, self.heading + self.heading_error, self.sog_kn,
+                                          self.max_rudder_deg, self.dt_s)
 
     def observations(self, contacts: bool | None = None) -> np.ndarray:
         """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D];

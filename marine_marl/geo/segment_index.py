@@ -158,6 +158,16 @@ def _chessboard_clearance(occupied):
     return d
 
 
+@numba.njit(cache=True, inline="always")
+def _point_segment_distance(px, py, ax, ay, ex, ey):
+    """Distance from (px, py) to the segment from (ax, ay) along (ex, ey)."""
+    ee = ex * ex + ey * ey
+    s = ((px - ax) * ex + (py - ay) * ey) / ee if ee > 0.0 else 0.0
+    s = min(max(s, 0.0), 1.0)
+    qx, qy = ax + s * ex - px, ay + s * ey - py
+    return np.sqrt(qx * qx + qy * qy)
+
+
 @numba.njit(cache=True)
 def _nearest_kernel(grid, chart_id, pos, active, max_nm, out):
     origin, cell_nm, nx, ny, cell_base, cell_start, cell_segments, _ = grid
@@ -178,10 +188,37 @@ def _nearest_kernel(grid, chart_id, pos, active, max_nm, out):
                         cell = base + iy * nxk + ix
                         for m in range(cell_start[cell], cell_start[cell + 1]):
                             ax, ay = cell_segments[m, 0], cell_segments[m, 1]
-                            ex, ey = cell_segments[m, 2] - ax, cell_segments[m, 3] - ay
-                            ee = ex * ex + ey * ey
-                            s = ((px - ax) * ex + (py - ay) * ey) / ee if ee > 0.0 else 0.0
-                            s = min(max(s, 0.0), 1.0)
-                            qx, qy = ax + s * ex - px, ay + s * ey - py
-                            best = min(best, np.sqrt(qx * qx + qy * qy))
+                            best = min(best, _point_segment_distance(px, py, ax, ay, cell_segments[m, 2] - ax,
+                                                                     cell_segments[m, 3] - ay))
             out[b, i] = best
+
+
+@numba.njit(cache=True)
+def track_is_clear(grid, k, ax, ay, bx, by, clearance):
+    """Does the straight track from (ax, ay) to (bx, by) keep more than ``clearance`` (nm) from every segment of chart
+    ``k``? Exact: each segment near the track is measured, segment to segment (``grid`` as ``kernel_args``)."""
+    origin, cell_nm, nx, ny, cell_base, cell_start, cell_segments, _ = grid
+    x0, y0, c, nxk, nyk, base = origin[k, 0], origin[k, 1], cell_nm[k], nx[k], ny[k], cell_base[k]
+    ex, ey = bx - ax, by - ay
+    reach = clearance + 0.7072 * c  # a cell whose centre is farther from the track holds nothing within clearance
+    ix0 = max(int(np.floor((min(ax, bx) - clearance - x0) / c)), 0)
+    ix1 = min(int(np.floor((max(ax, bx) + clearance - x0) / c)), nxk - 1)
+    iy0 = max(int(np.floor((min(ay, by) - clearance - y0) / c)), 0)
+    iy1 = min(int(np.floor((max(ay, by) + clearance - y0) / c)), nyk - 1)
+    for iy in range(iy0, iy1 + 1):
+        for ix in range(ix0, ix1 + 1):
+            if _point_segment_distance(x0 + (ix + 0.5) * c, y0 + (iy + 0.5) * c, ax, ay, ex, ey) > reach:
+                continue
+            cell = base + iy * nxk + ix
+            for m in range(cell_start[cell], cell_start[cell + 1]):
+                px, py, qx, qy = cell_segments[m, 0], cell_segments[m, 1], cell_segments[m, 2], cell_segments[m, 3]
+                fx, fy = qx - px, qy - py
+                # crossing: each segment's ends on opposite sides of the other's line
+                if ((ex * (py - ay) - ey * (px - ax)) * (ex * (qy - ay) - ey * (qx - ax)) < 0.0
+                        and (fx * (ay - py) - fy * (ax - px)) * (fx * (by - py) - fy * (bx - px)) < 0.0):
+                    return False
+                d = min(_point_segment_distance(px, py, ax, ay, ex, ey), _point_segment_distance(qx, qy, ax, ay, ex, ey),
+                        _point_segment_distance(ax, ay, px, py, fx, fy), _point_segment_distance(bx, by, px, py, fx, fy))
+                if d <= clearance:
+                    return False
+    return True

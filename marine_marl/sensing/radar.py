@@ -26,7 +26,7 @@ import numba
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from marine_marl.geo.segment_index import SegmentGrid
+from marine_marl.geo.segment_index import SegmentGrid, track_is_clear
 from marine_marl.units import NM
 
 
@@ -251,8 +251,8 @@ def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, shi
 def farthest_in_sight(grid: SegmentGrid, chart_id, pos: np.ndarray, route: np.ndarray, route_idx: np.ndarray,
                       route_len: np.ndarray, active: np.ndarray, clearance_nm: float) -> np.ndarray:
     """(B, N) int: for each active ship, the farthest of its route points from ``route_idx`` on that is in sight: the
-    straight line to it, and its two parallels ``clearance_nm`` to either side, meet no land. ``route_idx`` itself
-    where none beyond it is. ``route`` (B, N, K, 2) nm with ``route_len`` (B, N) points each."""
+    straight track to it keeps more than ``clearance_nm`` from land (``track_is_clear``). ``route_idx`` itself where
+    none beyond it is. ``route`` (B, N, K, 2) nm with ``route_len`` (B, N) points each."""
     B, N = pos.shape[:2]
     out = np.array(route_idx, dtype=np.int64)
     _sight_kernel(grid.kernel_args(), _chart_ids(chart_id, B),
@@ -269,20 +269,8 @@ def _sight_kernel(grid, chart_id, pos, route, route_len, active, clearance, out)
         for i in range(pos.shape[1]):
             if not active[b, i]:
                 continue
-            ox, oy = pos[b, i, 0], pos[b, i, 1]
             for j in range(route_len[b, i] - 1, out[b, i], -1):  # farthest first: the first in sight wins
-                dx, dy = route[b, i, j, 0] - ox, route[b, i, j, 1] - oy
-                d = np.sqrt(dx * dx + dy * dy)
-                if d == 0.0:
-                    out[b, i] = j
-                    break
-                dx, dy = dx / d, dy / d
-                seen = True
-                for side in (-1.0, 0.0, 1.0):  # the line and its parallels, offset across it
-                    sx, sy = ox - side * clearance * dy, oy + side * clearance * dx
-                    if cast_ray(grid, k, sx, sy, dx, dy, d) < d:
-                        seen = False
-                        break
-                if seen:
+                if track_is_clear(grid, k, pos[b, i, 0], pos[b, i, 1], route[b, i, j, 0], route[b, i, j, 1],
+                                  clearance):
                     out[b, i] = j
                     break
