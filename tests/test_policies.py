@@ -9,7 +9,7 @@ import shapely
 from marine_marl.controllers.autopilot import Autopilot
 from marine_marl.env import World
 from marine_marl.env.config import EnvConfig
-from marine_marl.evaluation.runner import run_episode, with_controllers
+from marine_marl.evaluation.runner import episode_metrics, run_episode, with_controllers
 from marine_marl.geo.chart import Chart
 from marine_marl.geo.projection import LocalProjection
 from marine_marl.learning.checkpoint import Policy
@@ -80,6 +80,11 @@ def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area
         w.step()
         rudders.append(w.command[0, 0, 0] - want)
     assert max(np.abs(rudders)) > 0.5
+    # the episode's record: every step before the entry steered by the autopilot
+    ep = run_episode(head_on, {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
+    m = episode_metrics(ep)["ships"]["os"]
+    assert ep.on_autopilot[1:steps + 1, 0].all() and m["autopilot_s"] >= steps * head_on.dt_s
+    assert m["ships"]["ts1"]["encounter"]["entered_action_area_s"] == steps * head_on.dt_s
 
 
 def test_the_transit_autopilot_leaves_the_policy_to_steer_round_land():

@@ -28,7 +28,8 @@ def test_run_command_writes_every_record(tmp_path):
     assert os_["path_length_nm"] > 5.83  # the straight start-goal distance; the OS detoured
     rows = list(csv.DictReader(open(tmp_path / "trajectory.csv")))
     assert set(rows[0]) == {"t", "ship", "x", "y", "lat", "lon", "heading", "speed", "rudder", "rudder_cmd",
-                            "speed_cmd"}
+                            "speed_cmd", "autopilot"}
+    assert {r["autopilot"] for r in rows} == {"0"} and os_["autopilot_s"] == 0.0  # no policy, no transit autopilot
     first_os = next(r for r in rows if r["ship"] == "os")
     assert (float(first_os["x"]), float(first_os["y"])) == (0.0, -2.0)
     assert float(first_os["lat"]) == pytest.approx(-2.0 / 60.0, abs=1e-3)  # open water origin (0, 0)

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from marine_marl.geo.segment_index import SegmentGrid, _chessboard_clearance, _segment_touches_box
+from marine_marl.geo.segment_index import SegmentGrid, _chessboard_clearance, _segment_touches_box, track_is_clear
 from marine_marl.sensing.bench import synthetic_channel
 
 
@@ -42,6 +42,23 @@ def test_nearest_distance_equals_brute_force():
         want = np.minimum(np.linalg.norm(a + u[..., None] * e - pos[b][:, None], axis=-1).min(-1), 0.3)
         want[~active[b]] = 0.3
         np.testing.assert_allclose(got[b], want, atol=1e-12)
+
+
+def test_track_clearance_equals_the_exact_distance_to_the_segments():
+    import shapely
+
+    seg, _ = synthetic_channel(400, length_nm=6.0, seed=5)
+    g = SegmentGrid.build(seg, 0.2)
+    land = shapely.MultiLineString([s.reshape(2, 2) for s in seg])
+    rng = np.random.default_rng(9)
+    clear = 0
+    for _ in range(300):
+        a, b = rng.uniform((0, -2), (6, 2)), rng.uniform((0, -2), (6, 2))
+        c = rng.uniform(0.0, 0.3)
+        want = shapely.LineString([a, b]).distance(land) > c
+        clear += want
+        assert track_is_clear(g.kernel_args(), 0, *a, *b, c) == want
+    assert 0 < clear < 300  # both answers were tested
 
 
 def test_clearance_is_the_chessboard_distance_to_a_non_empty_cell():

@@ -178,6 +178,7 @@ class World:
         self.route_idx = np.zeros((B, N), np.int64)
         self.leg_start = self.start.copy()
         self.command = np.stack([np.zeros((B, N)), self.start_speed_kn], axis=-1)  # [rudder deg, speed kn]
+        self.on_autopilot = np.zeros((B, N), bool)  # the rudder in force is the transit autopilot's
         self.enc_state = EncounterState.zeros(B, N)
         self.report = EncounterReport.empty(B, N)
         self._heading_log = np.zeros((self._course_steps, 2, B, N))  # sin, cos of the last headings: the course
@@ -237,6 +238,7 @@ class World:
         B, N = self.n_envs, self.n_ships
         driven = np.zeros((B, N), bool) if driven is None else np.asarray(driven, bool) & self.active
         command = self.command.copy()
+        on_autopilot = np.zeros((B, N), bool)
         if driven.any():
             a = np.asarray(actions, dtype=np.float64)
             bad = driven & ~np.isfinite(a).all(axis=-1)
@@ -263,8 +265,10 @@ class World:
             if learned.any():  # §3.3.2 holds for trained policies too
                 command[..., 1] = np.where(learned, self._authorised_speed(command[..., 1]), command[..., 1])
                 if self.cfg.transit_autopilot:
-                    command[..., 0] = np.where(self._in_transit(learned), self._transit_rudder(), command[..., 0])
+                    on_autopilot = self._in_transit(learned)
+                    command[..., 0] = np.where(on_autopilot, self._transit_rudder(), command[..., 0])
         self.command = np.where(self.active[..., None], command, self.command)
+        self.on_autopilot = on_autopilot
 
         dynamics_step(self.state, self.params, np.radians(self.command[..., 0]), kn_to_ms(self.command[..., 1]),
                       self.t, self.dt_s, self.weather, self.cfg.max_substep_s, parallel=self._threads)

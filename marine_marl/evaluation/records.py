@@ -20,7 +20,8 @@ def write_trajectory_csv(ep: Episode, path: Path) -> None:
     proj = ep.scenario.chart().projection
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["t", "ship", "x", "y", "lat", "lon", "heading", "speed", "rudder", "rudder_cmd", "speed_cmd"])
+        w.writerow(["t", "ship", "x", "y", "lat", "lon", "heading", "speed", "rudder", "rudder_cmd", "speed_cmd",
+                    "autopilot"])
         for i, sid in enumerate(ep.ids):
             k = _sailing(ep, i)
             lon, lat = proj.to_lonlat(ep.pos[k, i, 0], ep.pos[k, i, 1])
@@ -28,7 +29,8 @@ def write_trajectory_csv(ep: Episode, path: Path) -> None:
                 w.writerow([f"{ep.t[kk]:g}", sid, f"{ep.pos[kk, i, 0]:.6f}", f"{ep.pos[kk, i, 1]:.6f}",
                             f"{lat[n]:.7f}", f"{lon[n]:.7f}", f"{ep.heading_deg[kk, i]:.3f}",
                             f"{ep.speed_kn[kk, i]:.4f}", f"{ep.rudder_deg[kk, i]:.4f}",
-                            f"{ep.command[kk, i, 0]:.4f}", f"{ep.command[kk, i, 1]:.4f}"])
+                            f"{ep.command[kk, i, 0]:.4f}", f"{ep.command[kk, i, 1]:.4f}",
+                            int(ep.on_autopilot[kk, i])])
 
 
 def trajectory_geojson(ep: Episode, metrics: dict) -> dict:

@@ -31,6 +31,7 @@ class Episode:
     speed_kn: np.ndarray  # (T+1, N) over ground
     rudder_deg: np.ndarray  # (T+1, N) actual rudder angle
     command: np.ndarray  # (T+1, N, 2) commanded [rudder deg, speed kn] in force after each step
+    on_autopilot: np.ndarray  # (T+1, N) bool: that rudder command was the transit autopilot's
     active: np.ndarray  # (T+1, N) bool: still sailing at that time
     land_nm: np.ndarray  # (T+1, N) distance to land (exact, chart geometry)
     range_nm: np.ndarray  # (T+1, N, N) distance between ships
@@ -93,7 +94,8 @@ def _frame(world: World, chart) -> dict:
     return {"pos": pos, "heading_deg": np.degrees(world.heading[0, :n]) % 360.0,
             "course_deg": np.degrees(world.course[0, :n]) % 360.0,
             "speed_kn": world.sog_kn[0, :n].copy(), "rudder_deg": np.degrees(world.state.delta[0, :n]),
-            "command": world.command[0, :n].copy(), "active": world.active[0, :n].copy(),
+            "command": world.command[0, :n].copy(), "on_autopilot": world.on_autopilot[0, :n].copy(),
+            "active": world.active[0, :n].copy(),
             "land_nm": chart.distance_to_land(pos[:, 0], pos[:, 1]),
             "range_nm": world.report.range_nm[0, :n, :n].copy(),
             "encounter": world.enc_state.encounter[0, :n, :n].copy(),
@@ -102,7 +104,8 @@ def _frame(world: World, chart) -> dict:
 
 
 def episode_metrics(ep: Episode, verdict_share: float = 0.8) -> dict:
-    """Per ship: outcome, time, path length, closest approaches, time each other ship spent inside this ship's domain
+    """Per ship: outcome, time, path length, closest approaches, time steered by the transit autopilot, time each
+    other ship spent inside this ship's domain
     and this ship inside the other's, and per TS met: the
     encounter (as judged when it entered the action area), when and where, and the COLREGs verdict: ``compliant``
     when at least ``verdict_share`` of the judged steps complied (Modelling 5), ``not_judged`` when immediate
@@ -115,7 +118,8 @@ def episode_metrics(ep: Episode, verdict_share: float = 0.8) -> dict:
         path = np.sum(np.linalg.norm(np.diff(ep.pos[steps, i], axis=0), axis=-1)) if len(steps) > 1 else 0.0
         ship = {"role": ep.scenario.ships[i].role, "controller": ep.scenario.ships[i].controller,
                 "outcome": ep.outcome[i], "time_s": float(ep.t[steps[-1]]), "path_length_nm": float(path),
-                "min_distance_to_land_nm": float(ep.land_nm[steps, i].min()), "ships": {}}
+                "min_distance_to_land_nm": float(ep.land_nm[steps, i].min()),
+                "autopilot_s": float(ep.on_autopilot[steps[1:], i].sum() * dt), "ships": {}}
         for j, other in enumerate(ep.ids):
             if j == i:
                 continue

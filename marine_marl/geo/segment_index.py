@@ -217,8 +217,10 @@ def track_is_clear(grid, k, ax, ay, bx, by, clearance):
                 if ((ex * (py - ay) - ey * (px - ax)) * (ex * (qy - ay) - ey * (qx - ax)) < 0.0
                         and (fx * (ay - py) - fy * (ax - px)) * (fx * (by - py) - fy * (bx - px)) < 0.0):
                     return False
-                d = min(_point_segment_distance(px, py, ax, ay, ex, ey), _point_segment_distance(qx, qy, ax, ay, ex, ey),
-                        _point_segment_distance(ax, ay, px, py, fx, fy), _point_segment_distance(bx, by, px, py, fx, fy))
+                d = min(_point_segment_distance(px, py, ax, ay, ex, ey),
+                        _point_segment_distance(qx, qy, ax, ay, ex, ey),
+                        _point_segment_distance(ax, ay, px, py, fx, fy),
+                        _point_segment_distance(bx, by, px, py, fx, fy))
                 if d <= clearance:
                     return False
     return True

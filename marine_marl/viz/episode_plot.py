@@ -42,6 +42,9 @@ def plot_episode(ep, out_path, mark_every_s: float = 100.0, margin_nm: float = 1
     ax_r = fig.add_subplot(grid[0, 1])
     ax_r.plot(ep.t[k], ep.rudder_deg[k, own], color="#c0392b", label="rudder angle")
     ax_r.plot(ep.t[k], ep.command[k, own, 0], color="#c0392b", lw=0.8, ls="--", alpha=0.7, label="commanded")
+    if ep.on_autopilot[k, own].any():  # the command in force over (t - dt, t] was set at t - dt
+        ax_r.fill_between(ep.t[k] - ep.scenario.dt_s, -27, 27, where=ep.on_autopilot[k, own], step="post",
+                          color="#95a5a6", alpha=0.2, lw=0, label="transit autopilot")
     ax_r.set_ylabel("rudder (deg, + starboard)")
     ax_r.set_ylim(-27, 27)
     ax_r.legend(fontsize=8, loc="upper right")
