@@ -1,7 +1,7 @@
 """A probe of a policy in the four Table 3 encounters with the own ship steered for its goal's bearing at 14 kn (the
 scripted autopilot) until the TS first enters its action area, and the policy in command from then on (its recurrent
 state fed every observation all along). It shows how the policy meets each encounter when it has not borne away
-before it (docs/benchmarks.md, "Why the Table 3 encounters are judged wrongly").
+before it (docs/benchmarks.md, "Why the Table 3 encounters were judged wrongly").
 
     python policies/hold_course.py policies/ppo_gru.pt
 """

@@ -1,5 +1,6 @@
 """The PettingZoo and Gymnasium environments: API conformance, determinism, endings and bad input."""
 
+import csv
 from pathlib import Path
 
 import numpy as np
@@ -316,5 +317,5 @@ def test_run_command_takes_an_env_file(tmp_path):
                                     f"os=policy:{ROOT / 'policies/ppo_gru.pt'}", "--env", str(env), "--out",
                                     str(out)])
     assert res.exit_code == 0, res.output
-    rows = [r for r in (out / "trajectory.csv").read_text().splitlines()[1:] if r.split(",")[1] == "os"]
-    assert float(rows[1].split(",")[-1]) == 10.0  # the first command, far from the TS: the free speed of the file
+    rows = [r for r in csv.DictReader(open(out / "trajectory.csv")) if r["ship"] == "os"]
+    assert float(rows[1]["speed_cmd"]) == 10.0  # the first command, far from the TS: the free speed of the file
