@@ -1,4 +1,5 @@
-"""``policy:PATH``: a trained checkpoint driving ships, its recurrent state carried from step to step."""
+"""``policy:PATH``: a trained checkpoint driving ships, its recurrent state carried from step to step. The World
+applies §3.3.2's speed rule and the transit autopilot (``EnvConfig.transit_autopilot``) to its commands."""
 
 from __future__ import annotations
 
