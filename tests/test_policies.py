@@ -8,7 +8,7 @@ import shapely
 
 from marine_marl.controllers.autopilot import Autopilot
 from marine_marl.env import World
-from marine_marl.env.config import EnvConfig
+from marine_marl.env.config import EnvConfig, read_env_config
 from marine_marl.evaluation.runner import episode_metrics, run_episode, with_controllers
 from marine_marl.geo.chart import Chart
 from marine_marl.geo.projection import LocalProjection
@@ -46,9 +46,9 @@ def test_shipped_ppo_gru_crosses_the_narrow_channel():
     assert ep.outcome[0] == "goal"
 
 
-def _policy_world(scenario, **config):
+def _policy_world(scenario, config: EnvConfig | None = None):
     sc = with_controllers(scenario, {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
-    w = World([sc], EnvConfig(**config))
+    w = World([sc], config)
     w.reset(0)
     return w
 
@@ -61,7 +61,7 @@ def _autopilot_rudder(w):
 
 def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area():
     head_on = load_scenario(ROOT / "scenarios/table3_head_on.yaml")
-    raw = _policy_world(head_on, transit_autopilot=False)
+    raw = _policy_world(head_on, read_env_config(ROOT / "policies/policy_rudder.yaml"))  # the autopilot off
     raw.step()
     assert raw.command[0, 0, 0] > 2.0  # the policy's own first command bears away (docs/benchmarks.md)
     w = _policy_world(head_on)
