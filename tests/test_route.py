@@ -12,7 +12,6 @@ from marine_marl.geo.projection import LocalProjection
 from marine_marl.scenario import load_scenario_text
 from marine_marl.scenario.generate import GeneratorConfig, generate_scenario, water_route
 from marine_marl.scenario.schema import Ship
-from marine_marl.sensing.radar import farthest_in_sight
 from marine_marl.units import NM
 
 D_COL = 0.136
@@ -27,9 +26,9 @@ def _square_island():
 
 def _in_sight(chart, pos, route, idx=0, active=True, clearance=0.05):
     route = np.asarray(route, float)[None, None]
-    return int(farthest_in_sight(chart.segment_grid(0.25), 0, np.array([[pos]], float), route,
-                                 np.array([[idx]]), np.array([[route.shape[2]]]), np.array([[active]]),
-                                 clearance)[0, 0])
+    return int(chart.segment_grid(0.25).farthest_in_sight(0, np.array([[pos]], float), route, np.array([[idx]]),
+                                                          np.array([[route.shape[2]]]), np.array([[active]]),
+                                                          clearance)[0, 0])
 
 
 def test_a_route_point_is_in_sight_when_the_track_to_it_keeps_clear_of_land():

@@ -54,8 +54,8 @@ class EnvConfig(BaseModel):
                                                                   "and a policy moves between charts.")
     waypoint_acceptance_nm: float = Field(0.2, gt=0.0, description="A route point within this is passed, nm.")
     route_sight_clearance_nm: float = Field(0.2, gt=0.0, description="A route point is in sight (a ship's "
-                                            "waypoints_in_sight) when the line to it and its parallels this far to "
-                                            "either side meet no land, nm.")
+                                            "waypoints_in_sight, the transit autopilot) when the straight track to "
+                                            "it keeps more than this from land, nm.")
     segment_cell_nm: float = Field(0.25, gt=0.0, description="Cell of the coastline segment grid, nm.")
     max_substep_s: float = Field(0.25, gt=0.0, le=0.5, description="Longest physics substep, s (Modelling 8).")
     threads_min_envs: int = Field(32, ge=1, description="Batches of at least this many environments spread physics "

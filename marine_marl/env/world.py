@@ -25,7 +25,7 @@ from marine_marl.geo.segment_index import SegmentGrid
 from marine_marl.rewards.terms import RewardTerms, compute_rewards
 from marine_marl.scenario import Scenario
 from marine_marl.sensing.encounter import Encounter, EncounterReport, EncounterState, assess_encounters
-from marine_marl.sensing.radar import cast_radar, farthest_in_sight
+from marine_marl.sensing.radar import cast_radar
 from marine_marl.sensing.ship_domain import domain_radii
 from marine_marl.units import KN, NM, kn_to_ms, ms_to_kn, wrap_pi
 from marine_marl.vessel import load_vessel_type
@@ -309,8 +309,9 @@ class World:
             self.leg_start = np.where(passed[..., None], target, self.leg_start)
             self.route_idx = self.route_idx + passed
             if self.in_sight.any():  # a later route point in sight is steered for at once
-                ahead = farthest_in_sight(self.grid, self.chart_id, self.pos, self.route, self.route_idx,
-                                          self.route_len, self.active & self.in_sight, cfg.route_sight_clearance_nm)
+                ahead = self.grid.farthest_in_sight(self.chart_id, self.pos, self.route, self.route_idx,
+                                                    self.route_len, self.active & self.in_sight,
+                                                    cfg.route_sight_clearance_nm)
                 skipped = ahead > self.route_idx
                 self.leg_start = np.where(skipped[..., None], self.pos, self.leg_start)
                 self.route_idx = ahead
@@ -456,11 +457,7 @@ class World:
         free = learned & (self.report.n_in_action_area == 0)
         if not free.any():
             return free
-        B, N = free.shape
-        seen = farthest_in_sight(self.grid, self.chart_id, self.pos, self.target[:, :, None, :],
-                                 np.full((B, N), -1), np.ones((B, N), np.int64), free,
-                                 self.cfg.route_sight_clearance_nm)
-        return free & (seen == 0)
+        return free & self.grid.in_sight(self.chart_id, self.pos, self.target, free, self.cfg.route_sight_clearance_nm)
 
     def _transit_rudder(self) -> np.ndarray:
         """(B, N) deg: the autopilot's rudder toward the point each ship steers for."""

@@ -107,6 +107,26 @@ class SegmentGrid:
         return (self.origin, self.cell_nm, self.nx, self.ny, self.cell_base, self.cell_start, self.cell_segments,
                 self.cell_clearance)
 
+    def farthest_in_sight(self, chart_id, pos: np.ndarray, route: np.ndarray, route_idx: np.ndarray,
+                          route_len: np.ndarray, active: np.ndarray, clearance_nm: float) -> np.ndarray:
+        """(B, N) int: for each active ship, the farthest of its route points from ``route_idx`` on that is in sight:
+        the straight track to it keeps more than ``clearance_nm`` from land (``track_is_clear``). ``route_idx`` itself
+        where none beyond it is. ``route`` (B, N, K, 2) nm with ``route_len`` (B, N) points each."""
+        B = pos.shape[0]
+        out = np.array(route_idx, dtype=np.int64)
+        _sight_kernel(self.kernel_args(), chart_ids(chart_id, B), np.ascontiguousarray(pos, dtype=np.float64),
+                      np.ascontiguousarray(route, dtype=np.float64), np.ascontiguousarray(route_len, dtype=np.int64),
+                      np.ascontiguousarray(active, dtype=np.bool_), float(clearance_nm), out)
+        return out
+
+    def in_sight(self, chart_id, pos: np.ndarray, point: np.ndarray, active: np.ndarray,
+                 clearance_nm: float) -> np.ndarray:
+        """(B, N) bool: the straight track from each active ship to its ``point`` (B, N, 2) keeps more than
+        ``clearance_nm`` from land: ``farthest_in_sight`` over a route of that one point."""
+        B, N = pos.shape[:2]
+        return self.farthest_in_sight(chart_id, pos, point[:, :, None, :], np.full((B, N), -1),
+                                      np.ones((B, N), np.int64), active, clearance_nm) == 0
+
     def nearest_distance(self, chart_id: np.ndarray, pos: np.ndarray, active: np.ndarray, max_nm: float,
                          out: np.ndarray | None = None) -> np.ndarray:
         """Distance (nm) from each ship at ``pos`` (B, N, 2) to its env's nearest segment, capped at ``max_nm``.
@@ -120,6 +140,11 @@ class SegmentGrid:
                         np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(active, dtype=np.bool_),
                         float(max_nm), out)
         return out
+
+
+def chart_ids(chart_id, n_envs: int) -> np.ndarray:
+    """(B,) int64 for a kernel: each env's chart in the grid; a scalar names one chart for every env."""
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(chart_id, dtype=np.int64), (n_envs,)))
 
 
 def _segment_touches_box(seg: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -224,3 +249,17 @@ def track_is_clear(grid, k, ax, ay, bx, by, clearance):
                 if d <= clearance:
                     return False
     return True
+
+
+@numba.njit(cache=True)
+def _sight_kernel(grid, chart_id, pos, route, route_len, active, clearance, out):
+    for b in range(pos.shape[0]):
+        k = chart_id[b]
+        for i in range(pos.shape[1]):
+            if not active[b, i]:
+                continue
+            for j in range(route_len[b, i] - 1, out[b, i], -1):  # farthest first: the first in sight wins
+                if track_is_clear(grid, k, pos[b, i, 0], pos[b, i, 1], route[b, i, j, 0], route[b, i, j, 1],
+                                  clearance):
+                    out[b, i] = j
+                    break

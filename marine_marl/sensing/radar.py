@@ -14,7 +14,6 @@ walks the chart's segment grid from the ship outward, jumping across empty block
 farther than a ship it already sees. Ended ships (``active`` False) are invisible and their lines read the full range.
 The ray walk lives here rather than in ``geo.segment_index`` because numba's cache checks only the file of the function
 it compiles: a kernel inlining code from another file would keep running a stale copy of it.
-``farthest_in_sight`` (the route point a ship with a voyage plan steers for) walks the same rays.
 """
 
 from __future__ import annotations
@@ -26,7 +25,7 @@ import numba
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from marine_marl.geo.segment_index import SegmentGrid, track_is_clear
+from marine_marl.geo.segment_index import SegmentGrid, chart_ids
 from marine_marl.units import NM
 
 
@@ -69,16 +68,11 @@ def cast_radar(grid: SegmentGrid, chart_id, pos: np.ndarray, heading: np.ndarray
                                                       np.empty((B, N, cfg.n_lines), np.int32))
     sin_rel, cos_rel, sin_min_half = _line_constants(cfg.n_lines, cfg.min_half_angle)
     kernel = _radar_parallel if parallel else _radar_serial
-    kernel(grid.kernel_args(), _chart_ids(chart_id, B),
+    kernel(grid.kernel_args(), chart_ids(chart_id, B),
            np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(heading, dtype=np.float64),
            np.ascontiguousarray(active, dtype=np.bool_), sin_rel, cos_rel, cfg.range_nm, cfg.ship_radius_nm,
            sin_min_half, lengths, hit, ship)
     return lengths, hit, ship
-
-
-def _chart_ids(chart_id, n_envs: int) -> np.ndarray:
-    """(B,) int64: each env's chart in the grid; a scalar names one chart for every env."""
-    return np.ascontiguousarray(np.broadcast_to(np.asarray(chart_id, dtype=np.int64), (n_envs,)))
 
 
 @lru_cache(maxsize=8)
@@ -247,30 +241,3 @@ def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, shi
                 hit[b, i, m] = RadarHit.LAND
                 ship[b, i, m] = -1
 
-
-def farthest_in_sight(grid: SegmentGrid, chart_id, pos: np.ndarray, route: np.ndarray, route_idx: np.ndarray,
-                      route_len: np.ndarray, active: np.ndarray, clearance_nm: float) -> np.ndarray:
-    """(B, N) int: for each active ship, the farthest of its route points from ``route_idx`` on that is in sight: the
-    straight track to it keeps more than ``clearance_nm`` from land (``track_is_clear``). ``route_idx`` itself where
-    none beyond it is. ``route`` (B, N, K, 2) nm with ``route_len`` (B, N) points each."""
-    B, N = pos.shape[:2]
-    out = np.array(route_idx, dtype=np.int64)
-    _sight_kernel(grid.kernel_args(), _chart_ids(chart_id, B),
-                  np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(route, dtype=np.float64),
-                  np.ascontiguousarray(route_len, dtype=np.int64), np.ascontiguousarray(active, dtype=np.bool_),
-                  float(clearance_nm), out)
-    return out
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _sight_kernel(grid, chart_id, pos, route, route_len, active, clearance, out):
-    for b in range(pos.shape[0]):
-        k = chart_id[b]
-        for i in range(pos.shape[1]):
-            if not active[b, i]:
-                continue
-            for j in range(route_len[b, i] - 1, out[b, i], -1):  # farthest first: the first in sight wins
-                if track_is_clear(grid, k, pos[b, i, 0], pos[b, i, 1], route[b, i, j, 0], route[b, i, j, 1],
-                                  clearance):
-                    out[b, i] = j
-                    break
