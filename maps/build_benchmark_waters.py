@@ -84,8 +84,9 @@ class WindowSet:
     scenario_dir: Path | None  # None: no scenario files
 
 
-BENCHMARK = WindowSet("b", 20250606, 50, 5, 250.0, "benchmark", (2, 4, 6), HERE / "benchmark",
-                      HERE.parent / "scenarios" / "benchmark")
+BENCHMARK = WindowSet(
+    "b", 20250606, 50, 5, 250.0, "benchmark", (2, 4, 6), HERE / "benchmark", HERE.parent / "scenarios" / "benchmark"
+)
 TRAINING = WindowSet("t", 20261215, 100, 10, 100.0, "train", (6,), HERE / "training", None)
 
 N_COAST_CANDIDATES = 6000
@@ -145,8 +146,14 @@ class Gshhg:
     def shore_points(self, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vertices of the selected rings (lon, lat) and the length (km) of the edge that starts at each."""
         idx = np.flatnonzero(mask)
-        pts = np.concatenate([np.asarray(self.data[2 * self.start[i]:2 * (self.start[i] + self.count[i])],
-                                         dtype=np.float64).reshape(-1, 2) for i in idx])
+        pts = np.concatenate(
+            [
+                np.asarray(
+                    self.data[2 * self.start[i] : 2 * (self.start[i] + self.count[i])], dtype=np.float64
+                ).reshape(-1, 2)
+                for i in idx
+            ]
+        )
         last = np.cumsum(self.count[idx]) - 1  # each ring's closing vertex starts no edge
         d = np.diff(pts, axis=0, append=pts[-1:])
         km = np.hypot(d[:, 0] * np.cos(np.radians(pts[:, 1])), d[:, 1]) * (math.pi / 180.0 * EARTH_RADIUS_KM)
@@ -170,8 +177,10 @@ def _sample_centres(rng, lon, lat, km, n: int) -> np.ndarray:
 
 def _excluded(bbox) -> bool:
     m = EXCLUSION_MARGIN_DEG
-    return any(bbox[0] <= r[2] + m and bbox[2] >= r[0] - m and bbox[1] <= r[3] + m and bbox[3] >= r[1] - m
-               for r in REGIONS.values())
+    return any(
+        bbox[0] <= r[2] + m and bbox[2] >= r[0] - m and bbox[1] <= r[3] + m and bbox[3] >= r[1] - m
+        for r in REGIONS.values()
+    )
 
 
 # --- screening --------------------------------------------------------------------------------------------------------
@@ -179,8 +188,17 @@ def _grow(m: np.ndarray, steps: int) -> np.ndarray:
     """Dilation by ``steps`` cells (8-neighbour)."""
     for _ in range(steps):
         p = np.pad(m, 1)
-        m = p[1:-1, 1:-1] | p[:-2, 1:-1] | p[2:, 1:-1] | p[1:-1, :-2] | p[1:-1, 2:] | p[:-2, :-2] | p[:-2, 2:] \
-            | p[2:, :-2] | p[2:, 2:]
+        m = (
+            p[1:-1, 1:-1]
+            | p[:-2, 1:-1]
+            | p[2:, 1:-1]
+            | p[1:-1, :-2]
+            | p[1:-1, 2:]
+            | p[:-2, :-2]
+            | p[:-2, 2:]
+            | p[2:, :-2]
+            | p[2:, 2:]
+        )
     return m
 
 
@@ -226,7 +244,7 @@ def screen(gshhg: Gshhg, lat: float, lon: float) -> dict | None:
     edge = np.ones_like(water)
     edge[1:-1, 1:-1] = False
     deep = water & ~_grow(~water | edge, int(round(BODY_CLEARANCE_NM / SCREEN_CELL_NM)))
-    body = _largest_component(deep) * SCREEN_CELL_NM ** 2
+    body = _largest_component(deep) * SCREEN_CELL_NM**2
     if body < MIN_BODY_NM2:
         return None
     return {"water_fraction": round(frac, 3), "near_land": round(near, 3), "body_nm2": round(body, 2)}
@@ -234,8 +252,10 @@ def screen(gshhg: Gshhg, lat: float, lon: float) -> dict | None:
 
 # --- charts and scenarios ---------------------------------------------------------------------------------------------
 def _name(ws: WindowSet, k: int, lat: float, lon: float) -> str:
-    return (f"{ws.prefix}{k:0{len(str(ws.n_waters))}d}_{'n' if lat >= 0 else 's'}{round(abs(lat) * 100):04d}"
-            f"_{'e' if lon >= 0 else 'w'}{round(abs(lon) * 100):05d}")
+    return (
+        f"{ws.prefix}{k:0{len(str(ws.n_waters))}d}_{'n' if lat >= 0 else 's'}{round(abs(lat) * 100):04d}"
+        f"_{'e' if lon >= 0 else 'w'}{round(abs(lon) * 100):05d}"
+    )
 
 
 def _distance_km(a, b) -> float:
@@ -244,8 +264,9 @@ def _distance_km(a, b) -> float:
     return 2.0 * EARTH_RADIUS_KM * math.asin(math.sqrt(h))
 
 
-def build_window(ws: WindowSet, gshhg: Gshhg, k: int, lat: float, lon: float, source: str, tmp: Path,
-                 cfg: GeneratorConfig):
+def build_window(
+    ws: WindowSet, gshhg: Gshhg, k: int, lat: float, lon: float, source: str, tmp: Path, cfg: GeneratorConfig
+):
     """The chart (GeoJSON bytes), its figures and its scenarios, or None when the window is rejected."""
     name = _name(ws, k, lat, lon)
     bbox = window_bbox(lat, lon)
@@ -270,19 +291,33 @@ def build_window(ws: WindowSet, gshhg: Gshhg, k: int, lat: float, lon: float, so
         if route is None or shapely.LineString(route).distance(chart.land) > ROUTE_SHORE_NM:
             return None
         blocked = "" if chart.segment_clear(os_ship.start, os_ship.goal) else ", straight route blocked by land"
-        sc = Scenario(name=f"{name}_ts{n_ts}", map=f"{name}.geojson", origin=Origin(lat=lat, lon=lon), ships=ships,
-                      description=f"Benchmark water {name}: GSHHG shoreline around {lat:.4f}, {lon:.4f} "
-                                  f"({WINDOW_NM:g} nm window{blocked}); {n_ts} TSs: {', '.join(encounters)}")
+        sc = Scenario(
+            name=f"{name}_ts{n_ts}",
+            map=f"{name}.geojson",
+            origin=Origin(lat=lat, lon=lon),
+            ships=ships,
+            description=f"Benchmark water {name}: GSHHG shoreline around {lat:.4f}, {lon:.4f} "
+            f"({WINDOW_NM:g} nm window{blocked}); {n_ts} TSs: {', '.join(encounters)}",
+        )
         sc._chart = chart
         scenarios.append(sc)
     ships = [sc.ships for sc in scenarios]
-    if any(more[:len(fewer)] != fewer for fewer, more in zip(ships, ships[1:])):
+    if any(more[: len(fewer)] != fewer for fewer, more in zip(ships, ships[1:])):
         return None  # one OS task per water, with the TSs of the smaller sets in the larger ones
     water = navigable_water(fc)
-    entry = {"name": name, "bbox": bbox, "origin": {"lat": lat, "lon": lon}, "source": source, "licence": LICENCE,
-             "seed": k - 1, "water_fraction": round(water.area / shapely.box(*bbox).area, 3),
-             "features": len(fc["features"]), "vertices": vertices, "bytes": len(blob),
-             "scenarios": [f"scenarios/benchmark/{sc.name}.yaml" for sc in scenarios] if ws.scenario_dir else []}
+    entry = {
+        "name": name,
+        "bbox": bbox,
+        "origin": {"lat": lat, "lon": lon},
+        "source": source,
+        "licence": LICENCE,
+        "seed": k - 1,
+        "water_fraction": round(water.area / shapely.box(*bbox).area, 3),
+        "features": len(fc["features"]),
+        "vertices": vertices,
+        "bytes": len(blob),
+        "scenarios": [f"scenarios/benchmark/{sc.name}.yaml" for sc in scenarios] if ws.scenario_dir else [],
+    }
     return blob, entry, scenarios
 
 
@@ -298,11 +333,18 @@ def build(ws: WindowSet) -> int:
     for centres in (river, coast):
         ok = [(float(la), float(lo)) for la, lo in centres if screen(gshhg, float(la), float(lo)) is not None]
         pools.append([ok[i] for i in rng.permutation(len(ok))])
-    print(f"source: {source}; screened {len(river)} river and {len(coast)} coast candidates: "
-          f"{len(pools[0])} and {len(pools[1])} pass ({time.perf_counter() - t0:.0f} s)")
-    avoid = [] if ws is BENCHMARK else [
-        (e["origin"]["lat"], e["origin"]["lon"])
-        for e in json.loads((BENCHMARK.map_dir / "index.json").read_text())["waters"]]
+    print(
+        f"source: {source}; screened {len(river)} river and {len(coast)} coast candidates: "
+        f"{len(pools[0])} and {len(pools[1])} pass ({time.perf_counter() - t0:.0f} s)"
+    )
+    avoid = (
+        []
+        if ws is BENCHMARK
+        else [
+            (e["origin"]["lat"], e["origin"]["lon"])
+            for e in json.loads((BENCHMARK.map_dir / "index.json").read_text())["waters"]
+        ]
+    )
 
     def far(lat, lon, centres, km) -> bool:
         return all(_distance_km((lat, lon), c) >= km for c in centres)
@@ -337,17 +379,26 @@ def build(ws: WindowSet) -> int:
         chart_path.write_bytes(blob)
         for sc in scenarios if ws.scenario_dir is not None else ():
             write_scenario(sc, ws.scenario_dir / f"{sc.name}.yaml", chart_file=chart_path)
-        print(f"{entry['name']}: water {entry['water_fraction']:.0%}, {entry['features']} features, "
-              f"{entry['vertices']} vertices, {entry['bytes']} bytes")
+        print(
+            f"{entry['name']}: water {entry['water_fraction']:.0%}, {entry['features']} features, "
+            f"{entry['vertices']} vertices, {entry['bytes']} bytes"
+        )
     kind = "benchmark" if ws is BENCHMARK else "training"
-    head = {"description": f"Chart-derived {kind} waters: windows of GSHHG shoreline, built by "
-                           f"maps/build_benchmark_waters.py{'' if ws is BENCHMARK else ' --training'}",
-            "window_nm": WINDOW_NM, "seed": ws.seed, "purpose": ws.purpose, "ts_counts": list(ws.ts_counts)}
+    head = {
+        "description": f"Chart-derived {kind} waters: windows of GSHHG shoreline, built by "
+        f"maps/build_benchmark_waters.py{'' if ws is BENCHMARK else ' --training'}",
+        "window_nm": WINDOW_NM,
+        "seed": ws.seed,
+        "purpose": ws.purpose,
+        "ts_counts": list(ws.ts_counts),
+    }
     waters = ",\n  ".join(json.dumps(e) for _, e, _ in accepted)  # one line per water
     (ws.map_dir / "index.json").write_text(json.dumps(head)[:-1] + ', "waters": [\n  ' + waters + "\n]}\n")
     total = sum(e["bytes"] for _, e, _ in accepted)
-    print(f"{len(accepted)} waters, {total} bytes of charts, {len(accepted) * len(ws.ts_counts)} placements "
-          f"in {time.perf_counter() - t0:.0f} s")
+    print(
+        f"{len(accepted)} waters, {total} bytes of charts, {len(accepted) * len(ws.ts_counts)} placements "
+        f"in {time.perf_counter() - t0:.0f} s"
+    )
     return 0
 
 

@@ -216,9 +216,7 @@ def navigable_water(fc: dict):
     """The loader's rule: start from the box; odd levels subtract, even levels add, in level order."""
     water = box(*fc["bbox"])
     for level in sorted({f["properties"]["level"] for f in fc["features"]}):
-        geoms = [
-            shapely.geometry.shape(f["geometry"]) for f in fc["features"] if f["properties"]["level"] == level
-        ]
+        geoms = [shapely.geometry.shape(f["geometry"]) for f in fc["features"] if f["properties"]["level"] == level]
         merged = shapely.union_all(geoms)
         water = water.difference(merged) if level % 2 else water.union(merged)
     return water

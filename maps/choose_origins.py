@@ -98,9 +98,7 @@ def load_chart(name: str):
     water = box(*fc["bbox"])
     levels = sorted({f["properties"]["level"] for f in fc["features"]})
     for level in levels:
-        merged = shapely.union_all(
-            [shape(f["geometry"]) for f in fc["features"] if f["properties"]["level"] == level]
-        )
+        merged = shapely.union_all([shape(f["geometry"]) for f in fc["features"] if f["properties"]["level"] == level])
         water = water.difference(merged) if level % 2 else water.union(merged)
     return water, box(*fc["bbox"])
 
@@ -360,9 +358,7 @@ def search(region: Region) -> tuple[dict, dict]:
     ny, nx = ras.s.shape
     iy, ix = np.meshgrid(np.arange(0, ny, COARSE_STRIDE), np.arange(0, nx, COARSE_STRIDE), indexing="ij")
     iy, ix = iy.ravel(), ix.ravel()
-    cx, cy, _lat, _lon, jac, keep = region.candidates(
-        ras.x0 + ras.h * ix, ras.y0 + ras.h * iy, with_mask=True
-    )
+    cx, cy, _lat, _lon, jac, keep = region.candidates(ras.x0 + ras.h * ix, ras.y0 + ras.h * iy, with_mask=True)
     iy, ix = iy[keep], ix[keep]
     stats["coarse candidates"] = cx.size
     ok = region.feasible(cx, cy, jac, COARSE_SLACK_NM)
@@ -424,10 +420,7 @@ def search(region: Region) -> tuple[dict, dict]:
 def report(region: Region, best: dict, stats: dict, seconds: float) -> None:
     print(f"== {region.name}: origin lat {best['lat']:.{DECIMALS}f}, lon {best['lon']:.{DECIMALS}f}")
     print("   search: " + ", ".join(f"{k} {v}" for k, v in stats.items()) + f"; {seconds:.1f} s")
-    print(
-        f"   feasible (exact, own aeqd plane): {best['feasible']}; all in one water body: "
-        f"{best['one_water_body']}"
-    )
+    print(f"   feasible (exact, own aeqd plane): {best['feasible']}; all in one water body: {best['one_water_body']}")
     print(f"   score: shoreline within {SCORE_RADIUS_NM:g} nm of the routes = {best['score']:.3f} nm")
     print(
         f"   mean route clearance {best['route_mean_clearance']:.3f} nm; nearest start/goal to the box "

@@ -61,7 +61,7 @@ def largest_difference(src, dst, scenario_path) -> float:
     driven = np.arange(world.n_ships)[None] == own
     obs, worst = world.reset(0), 0.0
     while world.active[0, own]:
-        a_old, a_new = old.act(obs[0, own:own + 1, :old.layout.obs_dim]), new.act(obs[0, own:own + 1])
+        a_old, a_new = old.act(obs[0, own : own + 1, : old.layout.obs_dim]), new.act(obs[0, own : own + 1])
         worst = max(worst, float(np.abs(a_old - a_new).max()))
         actions = np.zeros((1, world.n_ships, 2))
         actions[0, own] = a_old[0]

@@ -49,8 +49,10 @@ def add_initial_state(src, dst, scenario_path, steps: int) -> None:
     initial = sail_alone(Policy.load(src), scenario_path, steps)[0]
     old = [n for n, _ in build_net(ck["algo"], saved_config(ck, src), ck["layout"]).named_parameters()]
     config = {**ck["config"], "learn_initial_state": True}
-    new = [n for n, _ in build_net(ck["algo"], saved_config({**ck, "config": config}, src),
-                                   ck["layout"]).named_parameters()]
+    new = [
+        n
+        for n, _ in build_net(ck["algo"], saved_config({**ck, "config": config}, src), ck["layout"]).named_parameters()
+    ]
     # Adam's state is keyed by parameter position: move each to its place among the new parameters
     opt = ck["train_state"]["optimizer"]
     opt["state"] = {new.index(old[i]): s for i, s in opt["state"].items()}
@@ -68,5 +70,7 @@ if __name__ == "__main__":
     add_initial_state(args.src, args.dst, args.scenario, args.steps)
     for name, path in ((f"{args.src}'s initial state", args.src), ("the cruising state", args.dst)):
         _, rudder, off = sail_alone(Policy.load(path), args.scenario, 40)
-        print(f"from {name}: first rudder {rudder[0]:+.1f} deg; heading off the goal after 1, 10, 40 steps "
-              f"{off[0]:+.0f}, {off[9]:+.0f}, {off[39]:+.0f} deg")
+        print(
+            f"from {name}: first rudder {rudder[0]:+.1f} deg; heading off the goal after 1, 10, 40 steps "
+            f"{off[0]:+.0f}, {off[9]:+.0f}, {off[39]:+.0f} deg"
+        )

@@ -35,7 +35,7 @@ def hold_then_policy(policy_path, scenario_path) -> dict:
     steps = {Compliance.COMPLIANT: 0, Compliance.VIOLATION: 0}
     while w.active[0, own]:
         action = np.zeros((1, w.n_ships, 2))
-        action[0, own] = policy.act(w.observations(policy.contacts)[0, own:own + 1])[0]
+        action[0, own] = policy.act(w.observations(policy.contacts)[0, own : own + 1])[0]
         entered |= bool(w.report.n_in_action_area[0, own])
         if not entered:
             rudder = autopilot.rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg, w.dt_s)
@@ -45,13 +45,19 @@ def hold_then_policy(policy_path, scenario_path) -> dict:
         compliance = int(w.report.compliance[0, own, ts])
         steps[compliance] = steps.get(compliance, 0) + 1
         closest = min(closest, float(w.report.range_nm[0, own, ts]))
-    return {"judged": judged.name.lower(), "compliant": steps[Compliance.COMPLIANT],
-            "violating": steps[Compliance.VIOLATION], "closest_nm": closest,
-            "outcome": Outcome.NAMES[w.outcome[0, own]]}
+    return {
+        "judged": judged.name.lower(),
+        "compliant": steps[Compliance.COMPLIANT],
+        "violating": steps[Compliance.VIOLATION],
+        "closest_nm": closest,
+        "outcome": Outcome.NAMES[w.outcome[0, own]],
+    }
 
 
 if __name__ == "__main__":
     for name in TABLE3:
         r = hold_then_policy(sys.argv[1], f"scenarios/table3_{name}.yaml")
-        print(f"{name:18s} judged {r['judged']:18s} compliant {r['compliant']:3d} violating {r['violating']:3d} "
-              f"closest {r['closest_nm']:.2f} nm  {r['outcome']}")
+        print(
+            f"{name:18s} judged {r['judged']:18s} compliant {r['compliant']:3d} violating {r['violating']:3d} "
+            f"closest {r['closest_nm']:.2f} nm  {r['outcome']}"
+        )

@@ -31,7 +31,7 @@ def speed_means(policy_path, scenario_paths) -> tuple[np.ndarray, np.ndarray]:
         driven = np.zeros((1, w.n_ships), bool)
         driven[0, own] = True
         while w.active[0, own]:
-            u = policy.mean(w.observations(policy.contacts)[0, own:own + 1])
+            u = policy.mean(w.observations(policy.contacts)[0, own : own + 1])
             actions = np.zeros((1, w.n_ships, 2))
             actions[0, own] = unit_to_box(u, policy.act_low, policy.act_high)[0]
             means.append(float(u[0, 1]))
@@ -44,5 +44,7 @@ if __name__ == "__main__":
     means, inside = speed_means(sys.argv[1], sys.argv[2:])
     for name, m in (("outside the action area", ~inside), ("inside the action area", inside)):
         x = means[m]
-        print(f"{name}: {len(x)} steps, speed mean min {x.min():.2f}, 5th percentile {np.percentile(x, 5):.2f}, "
-              f"median {np.median(x):.2f}")
+        print(
+            f"{name}: {len(x)} steps, speed mean min {x.min():.2f}, 5th percentile {np.percentile(x, 5):.2f}, "
+            f"median {np.median(x):.2f}"
+        )

@@ -19,7 +19,8 @@ def test_table_counts_what_it_ran(tmp_path):
     for algo in ("apf", "dwa"):
         row = table[algo][1]
         assert row["episodes"] == 3 and row["successes"] == sum(
-            r["outcome"] == "goal" for r in records if r["algo"] == algo)
+            r["outcome"] == "goal" for r in records if r["algo"] == algo
+        )
     md = bm.table7_markdown(table)
     assert md.splitlines()[0] == "| TS number | APF | DWA |"
     assert md.splitlines()[2].startswith(f"| 1 | {table['apf'][1]['successes']}/")
@@ -45,8 +46,9 @@ def test_benchmark_command_writes_table_and_figure(tmp_path):
     for p in SET[:2]:
         (folder / p.name).write_text(p.read_text())
     out = tmp_path / "out"
-    res = CliRunner().invoke(main, ["benchmark", "--algos", "apf", "--set", str(folder), "--workers", "1",
-                                    "--out", str(out)])
+    res = CliRunner().invoke(
+        main, ["benchmark", "--algos", "apf", "--set", str(folder), "--workers", "1", "--out", str(out)]
+    )
     assert res.exit_code == 0, res.output
     assert "| TS number | APF |" in (out / "table7.md").read_text()
     assert json.loads((out / "table7.json").read_text())["apf"]["1"]["episodes"] == 2

@@ -149,8 +149,9 @@ def test_ships_come_from_the_benchmark_seed_space(index, scenarios):
 def test_training_windows_share_no_coast_with_the_benchmark(index):
     training = json.loads((ROOT / "maps" / "training" / "index.json").read_text())
     assert training["purpose"] == "train" and len(training["waters"]) == 100
-    assert sorted(p.stem for p in (ROOT / "maps" / "training").glob("*.geojson")) == \
-        sorted(w["name"] for w in training["waters"])
+    assert sorted(p.stem for p in (ROOT / "maps" / "training").glob("*.geojson")) == sorted(
+        w["name"] for w in training["waters"]
+    )
     bench = [(w["origin"]["lat"], w["origin"]["lon"]) for w in index]
     for w in training["waters"]:
         centre = (w["origin"]["lat"], w["origin"]["lon"])

@@ -15,8 +15,9 @@ from marine_marl.scenario import load_scenario_text
 BASELINES = ("dwa", "apf", "vo")
 D_COLLISION = 0.136
 OS = "  - {id: os, role: own, start: START, goal: GOAL, speed_kn: 14, controller: constant}\n"
-HEAD_ON_TS = ("  - {id: ts1, role: target, start: [0, 3], goal: [0, -6], heading_deg: 180, speed_kn: 8,"
-              " controller: constant}\n")
+HEAD_ON_TS = (
+    "  - {id: ts1, role: target, start: [0, 3], goal: [0, -6], heading_deg: 180, speed_kn: 8, controller: constant}\n"
+)
 
 
 def _scenario(start, goal, extra=""):

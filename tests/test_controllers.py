@@ -32,7 +32,7 @@ def test_colregs_alters_to_starboard_when_giving_way(name):
     w, hdg, in_area, _ = _run(name, 200)
     first = int(np.argmax(in_area))
     before = hdg[first - 1]
-    turn = np.degrees(wrap_pi(hdg[first:first + 20] - before))
+    turn = np.degrees(wrap_pi(hdg[first : first + 20] - before))
     assert turn.max() >= 30.0  # readily apparent (Rule 8(b)) ...
     assert turn.min() > -1.0  # ... and to starboard, never to port (Rule 14, 15/16)
 
@@ -65,8 +65,10 @@ def test_colregs_stands_on_until_danger():
 
 
 def test_constant_holds_course_and_speed():
-    sc = load_scenario_text("name: c\ndisturbances: {wind: {enabled: true}, waves: {enabled: true}}\nships:\n"
-                            "  - {id: os, role: own, start: [0, 0], goal: [3, 3], speed_kn: 9, controller: constant}\n")
+    sc = load_scenario_text(
+        "name: c\ndisturbances: {wind: {enabled: true}, waves: {enabled: true}}\nships:\n"
+        "  - {id: os, role: own, start: [0, 0], goal: [3, 3], speed_kn: 9, controller: constant}\n"
+    )
     w = World([sc])
     w.reset(0)
     for _ in range(100):
@@ -76,8 +78,10 @@ def test_constant_holds_course_and_speed():
 
 
 def test_waypoints_follow_the_route():
-    sc = load_scenario_text("name: w\nships:\n  - {id: os, role: own, start: [0, 0], waypoints: [[0, 1], [1, 1]],"
-                            " goal: [1, 0], speed_kn: 10, controller: waypoints}\n")
+    sc = load_scenario_text(
+        "name: w\nships:\n  - {id: os, role: own, start: [0, 0], waypoints: [[0, 1], [1, 1]],"
+        " goal: [1, 0], speed_kn: 10, controller: waypoints}\n"
+    )
     w = World([sc])
     w.reset(0)
     passed = []

@@ -25,8 +25,9 @@ def test_parallel_api(path):
 
 
 def test_aec_api_observations_in_their_spaces():
-    api_test(parallel_to_aec(marine_marl.parallel_env(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml")),
-             num_cycles=200)
+    api_test(
+        parallel_to_aec(marine_marl.parallel_env(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml")), num_cycles=200
+    )
 
 
 def test_gymnasium_wrapper_passes_check_env():
@@ -128,11 +129,13 @@ def _own_ship_and_crossing_ts(os_heading, ts_start, ts_heading):
         f"name: x\nopen_water_half_width_nm: 6\nships:\n  - {{id: os, role: own, start: [0, 0], goal: {goal.tolist()}, "
         f"heading_deg: {os_heading}, speed_kn: 14, controller: external}}\n  - {{id: ts, role: target, start: "
         f"{list(ts_start)}, goal: {ts_goal.tolist()}, heading_deg: {ts_heading}, speed_kn: 10, "
-        "controller: constant}\n")
+        "controller: constant}\n"
+    )
 
 
-@pytest.mark.parametrize("ts_heading, want_closing, want_across", [(180.0, 24.0, 0.0), (270.0, 14.0, -10.0),
-                                                                   (90.0, 14.0, 10.0)])
+@pytest.mark.parametrize(
+    "ts_heading, want_closing, want_across", [(180.0, 24.0, 0.0), (270.0, 14.0, -10.0), (90.0, 14.0, 10.0)]
+)
 def test_radar_contacts_give_the_ts_velocity_along_and_across_its_line(ts_heading, want_closing, want_across):
     # OS north at 14 kn, a 10 kn TS 2 nm dead ahead: head-on it closes at 24 kn; crossing it closes at the OS's
     # 14 kn and moves across the bow at 10 kn, to port (counter-clockwise, -) heading west, to starboard heading east
@@ -141,16 +144,15 @@ def test_radar_contacts_give_the_ts_velocity_along_and_across_its_line(ts_headin
     obs = env.reset(seed=0)[0]["os"]
     n = env.world.n_lines
     assert obs.shape == (n + 5 + 3 * n,) and env.observation_space("os").contains(obs)
-    np.testing.assert_array_equal(obs[:n + 5], env.world.observations(contacts=False)[0, 0].astype(obs.dtype))
-    flag, closing, across = obs[n + 5:].reshape(3, n)
+    np.testing.assert_array_equal(obs[: n + 5], env.world.observations(contacts=False)[0, 0].astype(obs.dtype))
+    flag, closing, across = obs[n + 5 :].reshape(3, n)
     assert flag.tolist() == [1.0] + [0.0] * (n - 1)  # line 0 alone sees the TS; the others see nothing
     assert closing[0] == pytest.approx(want_closing, abs=1e-3) and across[0] == pytest.approx(want_across, abs=1e-3)
     assert not closing[1:].any() and not across[1:].any()
     assert env.world.layout().name == "marine_marl.obs.v1+contacts:37"
 
 
-@pytest.mark.parametrize("ts_side, authority, want", [(-1, "duty", 14.0), (-1, "action_area", 20.0),
-                                                      (1, "duty", 20.0)])
+@pytest.mark.parametrize("ts_side, authority, want", [(-1, "duty", 14.0), (-1, "action_area", 20.0), (1, "duty", 20.0)])
 def test_speed_authority_in_the_action_area(ts_side, authority, want):
     # "duty": a stand-on ship keeps her speed (Rule 17); one that must give way gets the speed she asks
     sc = _own_ship_and_crossing_ts(0.0, (2.0 * ts_side, 2.2), 90.0 if ts_side < 0 else 270.0)
@@ -159,8 +161,9 @@ def test_speed_authority_in_the_action_area(ts_side, authority, want):
     while env.world.report.n_in_action_area[0, 0] == 0:
         env.step({"os": [0.0, 20.0]})
         assert env.world.command[0, 0, 1] == 14.0
-    assert env.world.enc_state.encounter[0, 0, 1] == (Encounter.CROSSING_STAND_ON if ts_side < 0
-                                                       else Encounter.CROSSING_GIVE_WAY)
+    assert env.world.enc_state.encounter[0, 0, 1] == (
+        Encounter.CROSSING_STAND_ON if ts_side < 0 else Encounter.CROSSING_GIVE_WAY
+    )
     assert not env.world.report.in_danger[0, 0]
     env.step({"os": [0.0, 20.0]})
     assert env.world.command[0, 0, 1] == want
@@ -170,8 +173,9 @@ def test_speed_authority_in_the_action_area(ts_side, authority, want):
 def test_a_ship_yawing_about_her_course_keeps_it(window_s):
     # Rule 17 judges the course: with the 20 s mean heading a stand-on ship swinging ±14° about 180° (across the
     # ±180° cut) every step keeps her course; judged by the heading itself she breaks it every other step.
-    env = marine_marl.parallel_env(_own_ship_and_crossing_ts(180.0, (2.0, -2.2), 270.0),
-                                   encounter={"course_window_s": window_s})
+    env = marine_marl.parallel_env(
+        _own_ship_and_crossing_ts(180.0, (2.0, -2.2), 270.0), encounter={"course_window_s": window_s}
+    )
     env.reset(seed=0)
     judged, heading = [], []
     for k in range(60):
@@ -198,8 +202,9 @@ def test_bad_override_is_located():
 
 
 def test_goal_ends_the_agent_with_the_goal_reward():
-    sc = load_scenario_text("name: g\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 0.3], speed_kn: 14,"
-                            " controller: waypoints}\n")
+    sc = load_scenario_text(
+        "name: g\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 0.3], speed_kn: 14, controller: waypoints}\n"
+    )
     env = marine_marl.parallel_env(sc)
     env.reset(seed=0)
     total, infos = 0.0, None
@@ -226,8 +231,10 @@ ships:
 
 
 def test_grounding_on_the_chart_edge():
-    sc = load_scenario_text("name: e\nopen_water_half_width_nm: 1\nships:\n  - {id: os, role: own, start: [0, 0],"
-                            " goal: [0, 0.8], heading_deg: 90, speed_kn: 14, controller: constant}\n")
+    sc = load_scenario_text(
+        "name: e\nopen_water_half_width_nm: 1\nships:\n  - {id: os, role: own, start: [0, 0],"
+        " goal: [0, 0.8], heading_deg: 90, speed_kn: 14, controller: constant}\n"
+    )
     w = World([sc])
     w.reset(0)
     while w.active.any():
@@ -237,8 +244,10 @@ def test_grounding_on_the_chart_edge():
 
 
 def test_batched_world_equals_single_worlds():
-    scs = [load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml"),
-           load_scenario(ROOT / "scenarios/table3_head_on.yaml")]
+    scs = [
+        load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml"),
+        load_scenario(ROOT / "scenarios/table3_head_on.yaml"),
+    ]
     both = World(scs)
     singles = [World([s]) for s in scs]
     both.reset(7)
@@ -263,10 +272,12 @@ def test_rgb_render():
 
 
 def test_autoreset_restarts_an_ended_environment_on_the_next_step():
-    short = load_scenario_text("name: s\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 0.3], speed_kn: 14,"
-                               " controller: constant}\n")
-    long_ = load_scenario_text("name: l\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 5], speed_kn: 14,"
-                               " controller: constant}\n")
+    short = load_scenario_text(
+        "name: s\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 0.3], speed_kn: 14, controller: constant}\n"
+    )
+    long_ = load_scenario_text(
+        "name: l\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 5], speed_kn: 14, controller: constant}\n"
+    )
     w = World([short, long_])
     first = w.reset(0)
     res = w.step(autoreset=True)
@@ -296,9 +307,12 @@ def test_env_config_file_is_read_and_its_errors_are_located(tmp_path):
     good.write_text("speed_authority: action_area\nencounter: {course_window_s: 0}\n")
     cfg = read_env_config(good)
     assert cfg.speed_authority == "action_area" and cfg.encounter.course_window_s == 0.0
-    for text, key in (("speed_authority: sometimes\n", "speed_authority"), ("radar: {range_nm: -1}\n",
-                                                                             "radar.range_nm"), ("[1, 2]\n", None),
-                      ("a: [unclosed\n", None)):
+    for text, key in (
+        ("speed_authority: sometimes\n", "speed_authority"),
+        ("radar: {range_nm: -1}\n", "radar.range_nm"),
+        ("[1, 2]\n", None),
+        ("a: [unclosed\n", None),
+    ):
         good.write_text(text)
         with pytest.raises(InputError) as e:
             read_env_config(good)
@@ -313,9 +327,19 @@ def test_run_command_takes_an_env_file(tmp_path):
     env = tmp_path / "env.yaml"
     env.write_text("free_speed_kn: 10\n")
     out = tmp_path / "out"
-    res = CliRunner().invoke(main, ["run", str(ROOT / "scenarios/table3_crossing_stand_on.yaml"), "--agent",
-                                    f"os=policy:{ROOT / 'policies/ppo_gru.pt'}", "--env", str(env), "--out",
-                                    str(out)])
+    res = CliRunner().invoke(
+        main,
+        [
+            "run",
+            str(ROOT / "scenarios/table3_crossing_stand_on.yaml"),
+            "--agent",
+            f"os=policy:{ROOT / 'policies/ppo_gru.pt'}",
+            "--env",
+            str(env),
+            "--out",
+            str(out),
+        ],
+    )
     assert res.exit_code == 0, res.output
     rows = [r for r in csv.DictReader(open(out / "trajectory.csv")) if r["ship"] == "os"]
     assert float(rows[1]["speed_cmd"]) == 10.0  # the first command, far from the TS: the free speed of the file

@@ -92,8 +92,9 @@ def test_os_goal_in_range_and_reachable(scenarios):
         assert lo <= math.dist(os.start, os.goal) <= hi
         route = shapely.LineString(os_route(sc))  # a route exists, in water, clear of grounding
         assert chart.water.covers(route) and route.distance(chart.water.boundary) > D_COL
-        assert math.isclose(os.heading_deg, math.degrees(math.atan2(*np.subtract(route.coords[1], os.start))) % 360,
-                            abs_tol=0.01)  # sails off along the route's first leg
+        assert math.isclose(
+            os.heading_deg, math.degrees(math.atan2(*np.subtract(route.coords[1], os.start))) % 360, abs_tol=0.01
+        )  # sails off along the route's first leg
         blocked += not chart.segment_clear(os.start, os.goal)
     assert blocked >= len(scenarios) // 4  # the straight line is often blocked by land: that is the point
 
@@ -122,9 +123,12 @@ def test_ships_start_apart_and_stay_apart_at_first(scenarios):
 
 
 # course difference TS - OS (deg, in -180..180) that each encounter allows
-ENCOUNTER_DIFF = {"head_on": lambda d: abs(d) >= 170.0, "overtaking": lambda d: abs(d) <= 10.0,
-                  "crossing_give_way": lambda d: -135.0 <= d <= -45.0,  # from starboard, heading to port
-                  "crossing_stand_on": lambda d: 45.0 <= d <= 135.0}
+ENCOUNTER_DIFF = {
+    "head_on": lambda d: abs(d) >= 170.0,
+    "overtaking": lambda d: abs(d) <= 10.0,
+    "crossing_give_way": lambda d: -135.0 <= d <= -45.0,  # from starboard, heading to port
+    "crossing_stand_on": lambda d: 45.0 <= d <= 135.0,
+}
 
 
 @pytest.mark.parametrize("encounter", sorted(ENCOUNTER_DIFF))
@@ -136,8 +140,11 @@ def test_encounter_geometry(encounter):
         for ts in sc.ships[1:]:
             line = shapely.LineString([ts.start, ts.goal])
             # the OS's course on the legs the TS's route meets (within rounding)
-            diffs = [(ts.heading_deg - math.degrees(math.atan2(*(route[k + 1] - route[k]))) + 180.0) % 360.0 - 180.0
-                     for k in range(len(route) - 1) if shapely.LineString(route[k:k + 2]).distance(line) < 1e-3]
+            diffs = [
+                (ts.heading_deg - math.degrees(math.atan2(*(route[k + 1] - route[k]))) + 180.0) % 360.0 - 180.0
+                for k in range(len(route) - 1)
+                if shapely.LineString(route[k : k + 2]).distance(line) < 1e-3
+            ]
             assert any(map(ENCOUNTER_DIFF[encounter], diffs)), (seed, ts.id, diffs)
             if encounter == "overtaking":
                 assert ts.speed_kn <= 0.6 * 14.0 + 1e-9
@@ -173,8 +180,12 @@ def test_sample_goal_is_cached_and_falls_back():
     chart = generate_waters(2)
     assert gen.goal_sampler(chart) is gen.goal_sampler(chart)
     far = GoalConfig(min_nm=30.0, max_nm=31.0)  # nothing in the box is that far: the nearest valid point instead
-    goal = sample_goal(chart, (0.0, 0.0) if chart.is_water(0, 0) else chart.water.representative_point().coords[0],
-                       np.random.default_rng(0), far)
+    goal = sample_goal(
+        chart,
+        (0.0, 0.0) if chart.is_water(0, 0) else chart.water.representative_point().coords[0],
+        np.random.default_rng(0),
+        far,
+    )
     assert chart.distance_to_land(*goal) > far.clearance_nm
 
 

@@ -28,8 +28,9 @@ def test_round_trip_within_a_metre(lat0, lon0, dlat, dlon):
     assert dist < 1.0
 
 
-@pytest.mark.parametrize("azimuth, expected", [(0, (0.0, 1.0)), (90, (1.0, 0.0)), (180, (0.0, -1.0)),
-                                               (270, (-1.0, 0.0))])
+@pytest.mark.parametrize(
+    "azimuth, expected", [(0, (0.0, 1.0)), (90, (1.0, 0.0)), (180, (0.0, -1.0)), (270, (-1.0, 0.0))]
+)
 def test_one_nautical_mile_along_each_axis(azimuth, expected):
     # Azimuthal equidistant: the geodesic distance from the origin is exact, and meridians through it run north.
     lat0, lon0 = 32.2, 119.1
@@ -50,12 +51,15 @@ def test_point_in_water(island_chart):
     assert island_chart.is_water([0.0, 1.5, 4.9, 5.1], [0.0, 0.0, 0.0, 0.0]).tolist() == [True, False, True, False]
 
 
-@pytest.mark.parametrize("x, y, expected", [
-    (0.0, 0.0, 1.0),                          # facing the island's west side
-    (0.5, 1.5, np.hypot(0.5, 1.0)),           # nearest is the island's corner (1, 0.5)
-    (4.5, 0.0, 0.5),                          # the chart's edge is an obstacle too
-    (1.5, 0.0, 0.0),                          # on land
-])
+@pytest.mark.parametrize(
+    "x, y, expected",
+    [
+        (0.0, 0.0, 1.0),  # facing the island's west side
+        (0.5, 1.5, np.hypot(0.5, 1.0)),  # nearest is the island's corner (1, 0.5)
+        (4.5, 0.0, 0.5),  # the chart's edge is an obstacle too
+        (1.5, 0.0, 0.0),  # on land
+    ],
+)
 def test_distance_to_land(island_chart, x, y, expected):
     assert island_chart.distance_to_land(x, y) == pytest.approx(expected, abs=1e-12)
 
@@ -75,8 +79,11 @@ def test_segment_clear(island_chart):
 
 
 def _feature(level, ring):
-    return {"type": "Feature", "properties": {"level": level, "kind": "land" if level % 2 else "water"},
-            "geometry": {"type": "Polygon", "coordinates": [ring]}}
+    return {
+        "type": "Feature",
+        "properties": {"level": level, "kind": "land" if level % 2 else "water"},
+        "geometry": {"type": "Polygon", "coordinates": [ring]},
+    }
 
 
 def _square(x0, y0, x1, y1):
@@ -85,13 +92,19 @@ def _square(x0, y0, x1, y1):
 
 def test_gshhg_levels_nest(tmp_path):
     # Land (1) holding a lake (2) holding an island (3), at the equator: 0.01 deg ~ 0.6 nm.
-    doc = {"type": "FeatureCollection", "bbox": [0.0, 0.0, 0.2, 0.2], "features": [
-        _feature(1, _square(0.05, 0.0, 0.2, 0.2)), _feature(2, _square(0.08, 0.05, 0.17, 0.15)),
-        _feature(3, _square(0.11, 0.08, 0.14, 0.12))]}
+    doc = {
+        "type": "FeatureCollection",
+        "bbox": [0.0, 0.0, 0.2, 0.2],
+        "features": [
+            _feature(1, _square(0.05, 0.0, 0.2, 0.2)),
+            _feature(2, _square(0.08, 0.05, 0.17, 0.15)),
+            _feature(3, _square(0.11, 0.08, 0.14, 0.12)),
+        ],
+    }
     path = tmp_path / "c.geojson"
     path.write_text(json.dumps(doc))
     chart = Chart.from_geojson(path, origin=(0.1, 0.1))
-    lon = np.array([0.02, 0.06, 0.09, 0.125])   # sea, land, lake, island in the lake
+    lon = np.array([0.02, 0.06, 0.09, 0.125])  # sea, land, lake, island in the lake
     x, y = chart.projection.to_local(lon, np.full(4, 0.1))
     assert chart.is_water(x, y).tolist() == [True, False, True, False]
 
@@ -104,15 +117,28 @@ def test_real_chart_nanjing_river_is_water():
     assert shapely.is_valid(chart.water)
 
 
-@pytest.mark.parametrize("content, key", [
-    ("{not json", None),
-    ('{"type": "Feature"}', "type"),
-    ('{"type": "FeatureCollection", "features": []}', "features"),
-    (('{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, '
-      '"geometry": {"type": "Polygon", "coordinates": [[[0,0],[1,0],[1,1],[0,0]]]}}]}'), "level"),
-    (('{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {"level": 1}, '
-      '"geometry": {"type": "Polygon", "coordinates": "oops"}}]}'), "features"),
-])
+@pytest.mark.parametrize(
+    "content, key",
+    [
+        ("{not json", None),
+        ('{"type": "Feature"}', "type"),
+        ('{"type": "FeatureCollection", "features": []}', "features"),
+        (
+            (
+                '{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, '
+                '"geometry": {"type": "Polygon", "coordinates": [[[0,0],[1,0],[1,1],[0,0]]]}}]}'
+            ),
+            "level",
+        ),
+        (
+            (
+                '{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {"level": 1}, '
+                '"geometry": {"type": "Polygon", "coordinates": "oops"}}]}'
+            ),
+            "features",
+        ),
+    ],
+)
 def test_malformed_geojson_is_a_clear_error(tmp_path, content, key):
     path = tmp_path / "bad.geojson"
     path.write_text(content)

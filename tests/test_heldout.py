@@ -19,8 +19,9 @@ def test_training_waters_can_be_evaluated_for_comparison():
     assert [s.name for s in held] == ["gen_eval_5_ts2", "gen_eval_6_ts2"]
     assert [s.name for s in train] == ["gen_train_5_ts2", "gen_train_6_ts2"]
     assert held[0].ships[0].start != train[0].ships[0].start  # other waters, not other names
-    res = CliRunner().invoke(main, ["evaluate", "--agent", "os=constant", "--waters", "1", "--ts", "2",
-                                    "--purpose", "train"])
+    res = CliRunner().invoke(
+        main, ["evaluate", "--agent", "os=constant", "--waters", "1", "--ts", "2", "--purpose", "train"]
+    )
     assert res.exit_code == 0 and res.output.startswith("2 TSs: success "), res.output
 
 

@@ -16,8 +16,18 @@ from marine_marl.learning.vec_env import PointGoalVecEnv
 
 def _trained(algo, env):
     if algo == "ddpg":
-        learner = DDPG(env, DDPGConfig(learning_starts=32, buffer_size=1000, batch_size=32, updates_per_iteration=4,
-                                       hidden_sizes=(32, 32), threads=1), seed=0)
+        learner = DDPG(
+            env,
+            DDPGConfig(
+                learning_starts=32,
+                buffer_size=1000,
+                batch_size=32,
+                updates_per_iteration=4,
+                hidden_sizes=(32, 32),
+                threads=1,
+            ),
+            seed=0,
+        )
     else:
         learner = PPO(env, PPOConfig(torso=algo.split("-")[1], n_steps=16, minibatches=2, threads=1), seed=0)
     learner.start(0)
@@ -74,8 +84,10 @@ def test_mismatched_checkpoint_is_a_clear_error(tmp_path):
     with pytest.raises(InputError) as e:
         Policy.load(path, expect=Layout.of(PointGoalVecEnv(2, pad=2)))
     assert e.value.file == str(path) and e.value.key == "layout.obs_dim"
-    assert e.value.problem == ("checkpoint expects 4 observations (layout 'point_goal.v1+0'), the environment gives 6 "
-                               "(layout 'point_goal.v1+2')")
+    assert e.value.problem == (
+        "checkpoint expects 4 observations (layout 'point_goal.v1+0'), the environment gives 6 "
+        "(layout 'point_goal.v1+2')"
+    )
     layout = Layout.of(env)
     with pytest.raises(InputError, match="checkpoint's action 1 spans \\[-2, 2\\], the environment's \\[-2, 3\\]"):
         load_checkpoint(path, expect=replace(layout, act_high=(2.0, 3.0)))
@@ -89,8 +101,13 @@ def test_weights_that_do_not_fit_the_network_are_a_clear_error(tmp_path):
     layout = Layout("marine_marl.obs.v1:37", n + 5, 2, (0.0,) * (n + 5), (5.0,) * (n + 5), (-25.0, 0.0), (25.0, 20.0))
     old = PPOConfig(near_field_nm=None)
     path = tmp_path / "old.pt"
-    save_checkpoint(path, "ppo-gru", {k: v for k, v in asdict(old).items() if k != "near_field_nm"}, layout,
-                    ActorCritic(layout.obs_low, layout.obs_high, 2, old, n).state_dict())
+    save_checkpoint(
+        path,
+        "ppo-gru",
+        {k: v for k, v in asdict(old).items() if k != "near_field_nm"},
+        layout,
+        ActorCritic(layout.obs_low, layout.obs_high, 2, old, n).state_dict(),
+    )
     with pytest.raises(InputError) as e:
         Policy.load(path, expect=layout)
     assert e.value.file == str(path) and e.value.key == "weights"

@@ -60,9 +60,10 @@ def test_observation_and_action_mappings():
     out = norm(torch.tensor([[0.0, 90.0, 5.0], [3.0, -180.0, 7.0]]))
     torch.testing.assert_close(out, torch.tensor([[-1.0, 0.5, 0.0], [1.0, -1.0, 0.0]]))  # clipped; constant dim -> 0
     low, high = np.array([-25.0, 0.0]), np.array([25.0, 20.0])
-    np.testing.assert_allclose(unit_to_box(np.array([[0.0, 0.0], [1.0, -1.0], [3.0, -2.0]]), low, high),
-                               [[0.0, 10.0], [25.0, 0.0], [25.0, 0.0]])
-
+    np.testing.assert_allclose(
+        unit_to_box(np.array([[0.0, 0.0], [1.0, -1.0], [3.0, -2.0]]), low, high),
+        [[0.0, 10.0], [25.0, 0.0], [25.0, 0.0]],
+    )
 
 
 def test_radar_lengths_also_enter_on_the_near_field_scale():
@@ -80,6 +81,7 @@ def test_radar_lengths_also_enter_on_the_near_field_scale():
     assert radar_dims("marine_marl.obs.v1:37") == 37 and radar_dims("point_goal.v1+5") == 0
     assert ObsNorm(np.zeros(2), np.ones(2), n_near=2, near_nm=None).out_dim == 2
 
+
 def _ppo(torso, n_envs=6, **cfg):
     env = PointGoalVecEnv(n_envs, max_steps=7)  # short episodes: several starts inside each rollout
     # 25 steps, not a multiple of an episode's 7 + 1 restart step, so later rollouts begin mid-episode
@@ -88,8 +90,9 @@ def _ppo(torso, n_envs=6, **cfg):
     return ppo
 
 
-@pytest.mark.parametrize("torso,learnt", [("gru", False), ("lstm", False), ("mlp", False), ("gru", True),
-                                           ("lstm", True)])
+@pytest.mark.parametrize(
+    "torso,learnt", [("gru", False), ("lstm", False), ("mlp", False), ("gru", True), ("lstm", True)]
+)
 def test_replay_reproduces_rollout_logprobs(torso, learnt):
     ppo = _ppo(torso, learn_initial_state=learnt)
     ppo.iterate()  # the second rollout starts from a carried, non-zero state
@@ -110,7 +113,7 @@ def _first_episode_inside(ro):
         s = torch.nonzero(ro.starts[1:, b]).flatten()
         if len(s) and not ro.starts[0, b]:
             s = int(s[0]) + 1
-            e = torch.nonzero(ro.starts[s + 1:, b]).flatten()
+            e = torch.nonzero(ro.starts[s + 1 :, b]).flatten()
             return b, s, int(e[0]) + s + 1 if len(e) else ro.starts.shape[0]
     raise AssertionError("no episode starts inside the rollout")
 
@@ -171,8 +174,9 @@ def _success_rate(act, episodes=200, seed=123):
 
 def test_ppo_mlp_learns_to_reach_the_goal():
     env = PointGoalVecEnv(16)
-    ppo = PPO(env, PPOConfig(torso="mlp", n_steps=64, epochs=8, learning_rate=1e-3, init_log_std=-0.5, threads=1),
-              seed=0)
+    ppo = PPO(
+        env, PPOConfig(torso="mlp", n_steps=64, epochs=8, learning_rate=1e-3, init_log_std=-0.5, threads=1), seed=0
+    )
     ppo.start(0)
     for _ in range(6):  # 6,144 env steps
         ppo.iterate()

@@ -28,8 +28,16 @@ def test_train_writes_logs_and_a_checkpoint(tmp_path):
     assert result["iteration"] == 2 and result["env_steps"] == 64
     rows = _rows(tmp_path)
     assert [r["iteration"] for r in rows] == ["1", "2"] and [r["env_steps"] for r in rows] == ["32", "64"]
-    assert {"episode_reward_mean", "success_rate", "collision_rate", "policy_loss", "value_loss", "entropy",
-            "approx_kl", "steps_per_s"} <= set(rows[0])
+    assert {
+        "episode_reward_mean",
+        "success_rate",
+        "collision_rate",
+        "policy_loss",
+        "value_loss",
+        "entropy",
+        "approx_kl",
+        "steps_per_s",
+    } <= set(rows[0])
     assert any((tmp_path / "tb").iterdir())
     ck = load_checkpoint(tmp_path / "checkpoint.pt")
     assert ck["algo"] == "ppo-gru" and ck["config"]["torso"] == "gru" and ck["config"]["hidden"] == 16
@@ -69,8 +77,7 @@ def test_a_resumed_leg_may_anneal_the_learning_rate(tmp_path):
     assert ck["config"]["epochs"] == TINY["epochs"]
     assert ck["train_state"]["optimizer"]["param_groups"][0]["lr"] == 0.0
     with pytest.raises(InputError, match="lr_anneal_steps must be"):
-        train("ppo-gru", _env, steps=32, out_dir=tmp_path / "bad", config={"lr_anneal_steps": [64, 64]},
-              progress=False)
+        train("ppo-gru", _env, steps=32, out_dir=tmp_path / "bad", config={"lr_anneal_steps": [64, 64]}, progress=False)
 
 
 def test_same_seed_same_run(tmp_path):
@@ -85,8 +92,15 @@ def test_same_seed_same_run(tmp_path):
 
 
 def test_ddpg_trains_and_resumes(tmp_path):
-    cfg = {"learning_starts": 32, "buffer_size": 1000, "batch_size": 16, "n_steps": 4, "updates_per_iteration": 4,
-           "hidden_sizes": [32, 32], "threads": 1}
+    cfg = {
+        "learning_starts": 32,
+        "buffer_size": 1000,
+        "batch_size": 16,
+        "n_steps": 4,
+        "updates_per_iteration": 4,
+        "hidden_sizes": [32, 32],
+        "threads": 1,
+    }
     train("ddpg", _env, steps=64, seed=0, out_dir=tmp_path, config=cfg, progress=False)
     result = train("ddpg", _env, steps=96, seed=0, out_dir=tmp_path, config=cfg, resume=True, progress=False)
     rows = _rows(tmp_path)
@@ -108,8 +122,7 @@ def test_bad_settings_are_reported(tmp_path):
     with pytest.raises(InputError, match="trained with ppo-mlp, not ppo-gru"):
         train("ppo-gru", _env, steps=64, out_dir=tmp_path, config=TINY, resume=True, progress=False)
     with pytest.raises(InputError, match="these settings differ: epochs"):
-        train("ppo-mlp", _env, steps=64, out_dir=tmp_path, config={**TINY, "epochs": 3}, resume=True,
-              progress=False)
+        train("ppo-mlp", _env, steps=64, out_dir=tmp_path, config={**TINY, "epochs": 3}, resume=True, progress=False)
     saved = torch.load(tmp_path / "checkpoint.pt", weights_only=False)  # as written by another version
     torch.save({**saved, "config": {**saved["config"], "burn_in": 8}}, tmp_path / "checkpoint.pt")
     with pytest.raises(InputError, match="unknown ppo-mlp setting 'burn_in'") as e:

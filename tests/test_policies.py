@@ -41,8 +41,10 @@ def test_shipped_policy_fits_the_layout_and_acts_in_the_box(path):
 
 
 def test_shipped_ppo_gru_crosses_the_narrow_channel():
-    ep = run_episode(load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml"),
-                     {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
+    ep = run_episode(
+        load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml"),
+        {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"},
+    )
     assert ep.outcome[0] == "goal"
 
 
@@ -55,8 +57,9 @@ def _policy_world(scenario, config: EnvConfig | None = None):
 
 def _autopilot_rudder(w):
     """The autopilot's rudder (deg) toward the OS's goal from the state before a step."""
-    return Autopilot(w.vessels).rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg,
-                                           w.dt_s)[0, 0]
+    return Autopilot(w.vessels).rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg, w.dt_s)[
+        0, 0
+    ]
 
 
 def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area():
@@ -83,7 +86,7 @@ def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area
     # the episode's record: every step before the entry steered by the autopilot
     ep = run_episode(head_on, {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
     m = episode_metrics(ep)["ships"]["os"]
-    assert ep.on_autopilot[1:steps + 1, 0].all() and m["autopilot_s"] >= steps * head_on.dt_s
+    assert ep.on_autopilot[1 : steps + 1, 0].all() and m["autopilot_s"] >= steps * head_on.dt_s
     assert m["ships"]["ts1"]["encounter"]["entered_action_area_s"] == steps * head_on.dt_s
 
 
@@ -92,8 +95,9 @@ def test_the_transit_autopilot_leaves_the_policy_to_steer_round_land():
     sc = load_scenario(ROOT / "scenarios/table3_head_on.yaml")
     sc = sc.model_copy(update={"ships": sc.ships[:1]})
     box = shapely.box(-10.0, -10.0, 10.0, 10.0)
-    sc._chart = Chart("island", water=box.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), box=box,
-                      projection=LocalProjection(0.0, 0.0))
+    sc._chart = Chart(
+        "island", water=box.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), box=box, projection=LocalProjection(0.0, 0.0)
+    )
     w = _policy_world(sc)
     want = _autopilot_rudder(w)
     w.step()
@@ -104,11 +108,12 @@ def test_speed_mean_script_reads_the_mean_that_drives_the_own_ship():
     script = _script("speed_mean")
     scenario = ROOT / "scenarios/table3_head_on.yaml"
     means, inside = script.speed_means(ROOT / "policies/ppo_gru.pt", [scenario])
-    ep = run_episode(load_scenario(scenario), {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"},
-                     config=script.EVERY_ACTION_AREA)
+    ep = run_episode(
+        load_scenario(scenario), {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"}, config=script.EVERY_ACTION_AREA
+    )
     assert inside.any() and not inside.all()
     # inside the action area the commanded speed is the mean mapped onto 0-20 kn (outside it is the free 14 kn)
-    commanded = ep.command[1:len(means) + 1, 0, 1]  # record k + 1 holds the command of step k
+    commanded = ep.command[1 : len(means) + 1, 0, 1]  # record k + 1 holds the command of step k
     np.testing.assert_allclose(commanded[inside], np.clip((means[inside] + 1.0) * 10.0, 0.0, 20.0), atol=1e-4)
 
 
@@ -140,8 +145,12 @@ def test_add_initial_state_starts_from_the_cruising_state_and_keeps_the_optimize
     names = [n for n, _ in net.named_parameters()]
     old = [n for n, _ in build_net("ppo-gru", saved_config(ck_src, src), ck_src["layout"]).named_parameters()]
     for i, name in enumerate(old):
-        torch.testing.assert_close(ck_dst["train_state"]["optimizer"]["state"][names.index(name)]["exp_avg"],
-                                   ck_src["train_state"]["optimizer"]["state"][i]["exp_avg"], rtol=0, atol=0)
+        torch.testing.assert_close(
+            ck_dst["train_state"]["optimizer"]["state"][names.index(name)]["exp_avg"],
+            ck_src["train_state"]["optimizer"]["state"][i]["exp_avg"],
+            rtol=0,
+            atol=0,
+        )
     adam = torch.optim.Adam(net.parameters())
     adam.load_state_dict(ck_dst["train_state"]["optimizer"])
     for p in net.parameters():
@@ -161,8 +170,9 @@ def test_shift_speed_moves_only_the_speed_mean_and_spread(tmp_path):
     np.testing.assert_array_equal(after[:, 0], before[:, 0])
     np.testing.assert_allclose(after[:, 1], before[:, 1] - 0.6, atol=1e-6)
     ck_src, ck_dst = load_checkpoint(src), load_checkpoint(dst)
-    np.testing.assert_allclose(ck_dst["weights"]["log_std"].exp().numpy(),
-                               [ck_src["weights"]["log_std"].exp()[0].item(), 0.25], rtol=1e-6)
+    np.testing.assert_allclose(
+        ck_dst["weights"]["log_std"].exp().numpy(), [ck_src["weights"]["log_std"].exp()[0].item(), 0.25], rtol=1e-6
+    )
     assert ck_dst["train_state"]["optimizer"]["state"].keys() == ck_src["train_state"]["optimizer"]["state"].keys()
 
 

@@ -23,8 +23,9 @@ def test_head_on_times_of_the_rule_based_os():
     assert times["clear_s"] > times["first_action_s"]
     # the colregs OS holds its course for the goal (0.16, 3.83) from (0, -2) until the entry: 1.57 deg to starboard
     x, y = ep.pos[int(times["entry_s"] / 5.0), 0]
-    assert times["off_goal_deg"] == pytest.approx(ep.course_deg[int(times["entry_s"] / 5.0), 0]
-                                                  - np.degrees(np.arctan2(0.16 - x, 3.83 - y)), abs=1e-9)
+    assert times["off_goal_deg"] == pytest.approx(
+        ep.course_deg[int(times["entry_s"] / 5.0), 0] - np.degrees(np.arctan2(0.16 - x, 3.83 - y)), abs=1e-9
+    )
     assert abs(times["off_goal_deg"]) < 1.0
 
 
@@ -33,11 +34,22 @@ def test_first_action_is_a_turn_or_a_slowing_not_the_speed_release():
     compliance = np.full((8, 2, 2), Compliance.NOT_APPLICABLE)
     compliance[2:7, 0, 1] = Compliance.COMPLIANT  # the TS inside from 10 s to 30 s
     speed = np.array([14.0, 14.0, 14.0, 20.0, 20.0, 18.5, 18.5, 18.5])  # released at entry, slowed at 25 s
-    ep = SimpleNamespace(t=t, compliance=compliance, range_nm=np.full((8, 2, 2), 2.5),
-                         course_deg=np.zeros((8, 2)), command=np.stack([np.zeros(8), speed], -1)[:, None],
-                         pos=np.zeros((8, 2, 2)), scenario=SimpleNamespace(ships=[SimpleNamespace(goal=(1.0, 1.0))]))
-    assert encounter_times(ep) == {"entry_s": 10.0, "entry_nm": 2.5, "first_action_s": 25.0, "clear_s": 35.0,
-                                   "off_goal_deg": -45.0}  # heading north, the goal to the north-east
+    ep = SimpleNamespace(
+        t=t,
+        compliance=compliance,
+        range_nm=np.full((8, 2, 2), 2.5),
+        course_deg=np.zeros((8, 2)),
+        command=np.stack([np.zeros(8), speed], -1)[:, None],
+        pos=np.zeros((8, 2, 2)),
+        scenario=SimpleNamespace(ships=[SimpleNamespace(goal=(1.0, 1.0))]),
+    )
+    assert encounter_times(ep) == {
+        "entry_s": 10.0,
+        "entry_nm": 2.5,
+        "first_action_s": 25.0,
+        "clear_s": 35.0,
+        "off_goal_deg": -45.0,
+    }  # heading north, the goal to the north-east
     ep.command[5:, 0, 1] = 20.0  # the rise alone
     assert encounter_times(ep)["first_action_s"] is None
     ep.course_deg[4:, 0] = -6.0  # a turn to port of 6 degrees
@@ -47,11 +59,21 @@ def test_first_action_is_a_turn_or_a_slowing_not_the_speed_release():
 
 
 def test_reproduction_table_has_ours_beside_the_papers():
-    rows = {"table3_head_on": {"figure": "fig9a", "outcome": "goal", "time_s": 900.0, "entry_s": 355.0,
-                               "entry_nm": 2.86, "first_action_s": 360.0, "clear_s": 800.0, "off_goal_deg": 8.4,
-                               "judged_as": "crossing_stand_on", "verdict": "violation",
-                               "paper": dict(zip(("entry_s", "entry_nm", "first_action_s", "clear_s"),
-                                                 PAPER["table3_head_on"]))}}
+    rows = {
+        "table3_head_on": {
+            "figure": "fig9a",
+            "outcome": "goal",
+            "time_s": 900.0,
+            "entry_s": 355.0,
+            "entry_nm": 2.86,
+            "first_action_s": 360.0,
+            "clear_s": 800.0,
+            "off_goal_deg": 8.4,
+            "judged_as": "crossing_stand_on",
+            "verdict": "violation",
+            "paper": dict(zip(("entry_s", "entry_nm", "first_action_s", "clear_s"), PAPER["table3_head_on"])),
+        }
+    }
     md = reproduction_markdown(rows)
     assert "| head on | goal | 355, 2.86 / 345, 2.94 | 360 / — | 800 / 855 | +8 | crossing stand on: violation |" in md
     rows["table3_head_on"]["off_goal_deg"] = -0.3  # rounds to no sign; and no entry at all gives a dash

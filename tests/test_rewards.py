@@ -13,11 +13,18 @@ N_LINES = 37
 def rewards(n, cfg=CFG, **given):
     """compute_rewards for one env of n ships: far from obstacles, 2 nm from the goal and not moving, no TS in the
     action area, nothing inside the domain, step 10, unless ``given`` says otherwise (arrays of the full shape)."""
-    state = {"d_obstacle_nm": np.full((1, n), 1.0), "land_nm": np.full((1, n), 1.0), "d_goal_nm": np.full((1, n), 2.0),
-             "prev_d_goal_nm": np.full((1, n), 2.0), "steps": np.full((1, n), 10),
-             "radar_nm": np.full((1, n, N_LINES), 5.0), "domain_radii": np.full((1, n, N_LINES), 0.2),
-             "compliance": np.zeros((1, n, n), np.int8), "active": np.ones((1, n), bool),
-             "heading_error": np.zeros((1, n))}
+    state = {
+        "d_obstacle_nm": np.full((1, n), 1.0),
+        "land_nm": np.full((1, n), 1.0),
+        "d_goal_nm": np.full((1, n), 2.0),
+        "prev_d_goal_nm": np.full((1, n), 2.0),
+        "steps": np.full((1, n), 10),
+        "radar_nm": np.full((1, n, N_LINES), 5.0),
+        "domain_radii": np.full((1, n, N_LINES), 0.2),
+        "compliance": np.zeros((1, n, n), np.int8),
+        "active": np.ones((1, n), bool),
+        "heading_error": np.zeros((1, n)),
+    }
     state.update(given)
     if "prev_d_goal_nm" not in given:
         state["prev_d_goal_nm"] = state["d_goal_nm"]
@@ -31,8 +38,9 @@ def test_table2_defaults():
 
 
 def test_ending_collision_first_then_goal():
-    terms = rewards(5, d_obstacle_nm=np.array([[0.1, 0.136, 0.5, 0.5, 0.1]]),
-                    d_goal_nm=np.array([[3.0, 3.0, 0.1, 3.0, 0.05]]))
+    terms = rewards(
+        5, d_obstacle_nm=np.array([[0.1, 0.136, 0.5, 0.5, 0.1]]), d_goal_nm=np.array([[3.0, 3.0, 0.1, 3.0, 0.05]])
+    )
     assert terms.ending.tolist() == [[-2000.0, -2000.0, 5000.0, 0.0, -2000.0]]
 
 
@@ -48,8 +56,12 @@ def test_obstacle_distance_is_the_nearer_of_land_and_other_ships():
 @pytest.mark.parametrize("unit, per_nm", [("m", 1852.0), ("nm", 1.0)])
 def test_guided_rewards_closing_on_the_goal(unit, per_nm):
     step = 14 * 5 / 3600  # 14 kn for 5 s straight at the goal: 0.01944 nm, 36.01 m
-    terms = rewards(2, d_goal_nm=np.array([[2.0 - step, 2.0 + step]]), prev_d_goal_nm=np.array([[2.0, 2.0]]),
-                    cfg=RewardConfig(guided_distance_unit=unit))
+    terms = rewards(
+        2,
+        d_goal_nm=np.array([[2.0 - step, 2.0 + step]]),
+        prev_d_goal_nm=np.array([[2.0, 2.0]]),
+        cfg=RewardConfig(guided_distance_unit=unit),
+    )
     np.testing.assert_allclose(terms.guided, [[0.35 * step * per_nm, -0.35 * step * per_nm]])
 
 
@@ -66,20 +78,42 @@ def test_course_keeping_only_while_no_ts_is_in_the_action_area():
 
 def test_colregs_cases():
     comp = np.zeros((7, 3, 3), np.int8)  # seven envs of three ships; ship 0 observes TSs 1 and 2
-    comp[:, 0, 1:] = [[0, 0], [C.COMPLIANT, 0], [C.VIOLATION, 0], [C.COMPLIANT, C.VIOLATION],
-                      [C.COMPLIANT, C.COMPLIANT], [C.IMMEDIATE_DANGER, C.COMPLIANT], [0, 0]]
+    comp[:, 0, 1:] = [
+        [0, 0],
+        [C.COMPLIANT, 0],
+        [C.VIOLATION, 0],
+        [C.COMPLIANT, C.VIOLATION],
+        [C.COMPLIANT, C.COMPLIANT],
+        [C.IMMEDIATE_DANGER, C.COMPLIANT],
+        [0, 0],
+    ]
     d_goal = np.full((7, 3), 2.0)
     d_goal[6, 0] = 0.05
-    terms = compute_rewards(np.ones((7, 3)), np.ones((7, 3)), d_goal, d_goal, np.zeros((7, 3)),
-                            np.full((7, 3, N_LINES), 5.0), np.full((7, 3, N_LINES), 0.2), comp, np.ones((7, 3), bool),
-                            np.zeros((7, 3)), CFG)
-    np.testing.assert_allclose(terms.colregs[:, 0], [2.0 / 2.0,  # no TS in the action area: γ_h / d
-                                                     6.0 * 2.0,  # compliant: +γ d
-                                                     -6.0 * 2.0,  # violating: −γ d
-                                                     0.0,  # one of each: their mean
-                                                     6.0 * 2.0,
-                                                     0.0,  # immediate danger overrides
-                                                     2.0 / 0.12])  # γ_h / d floored at d_goal
+    terms = compute_rewards(
+        np.ones((7, 3)),
+        np.ones((7, 3)),
+        d_goal,
+        d_goal,
+        np.zeros((7, 3)),
+        np.full((7, 3, N_LINES), 5.0),
+        np.full((7, 3, N_LINES), 0.2),
+        comp,
+        np.ones((7, 3), bool),
+        np.zeros((7, 3)),
+        CFG,
+    )
+    np.testing.assert_allclose(
+        terms.colregs[:, 0],
+        [
+            2.0 / 2.0,  # no TS in the action area: γ_h / d
+            6.0 * 2.0,  # compliant: +γ d
+            -6.0 * 2.0,  # violating: −γ d
+            0.0,  # one of each: their mean
+            6.0 * 2.0,
+            0.0,  # immediate danger overrides
+            2.0 / 0.12,
+        ],
+    )  # γ_h / d floored at d_goal
 
 
 def test_domain_penalty_deepens_with_the_violation():
@@ -112,11 +146,21 @@ def test_path_penalty_grows_with_steps_and_stops_at_the_goal():
 def test_sum_and_inactive_ships():
     radar = np.full((1, 2, N_LINES), 5.0)
     radar[0, 0, 3] = 0.1
-    terms = rewards(2, d_goal_nm=np.array([[1.5, 1.5]]), prev_d_goal_nm=np.array([[1.52, 1.5]]), radar_nm=radar,
-                    compliance=np.array([[[0, C.VIOLATION], [C.COMPLIANT, 0]]], np.int8),
-                    active=np.array([[True, False]]))
-    want = {"ending": 0.0, "guided": -0.35 * -0.02 * 1852.0, "colregs": -6.0 * 1.5, "domain": -3.5 * np.exp(0.01 / 4),
-            "path": -0.008 * 10 / 5}
+    terms = rewards(
+        2,
+        d_goal_nm=np.array([[1.5, 1.5]]),
+        prev_d_goal_nm=np.array([[1.52, 1.5]]),
+        radar_nm=radar,
+        compliance=np.array([[[0, C.VIOLATION], [C.COMPLIANT, 0]]], np.int8),
+        active=np.array([[True, False]]),
+    )
+    want = {
+        "ending": 0.0,
+        "guided": -0.35 * -0.02 * 1852.0,
+        "colregs": -6.0 * 1.5,
+        "domain": -3.5 * np.exp(0.01 / 4),
+        "path": -0.008 * 10 / 5,
+    }
     for name, value in want.items():
         assert getattr(terms, name)[0, 0] == pytest.approx(value)
         assert getattr(terms, name)[0, 1] == 0.0
@@ -126,9 +170,14 @@ def test_sum_and_inactive_ships():
 
 def test_weights_are_config():
     cfg = RewardConfig(gamma=1.0, gamma_h=4.0, zeta=-1.0, domain_depth_scale_nm2=1.0, r_goal=1.0, eta=1.0)
-    terms = rewards(2, cfg, d_goal_nm=np.array([[3.0, 0.1]]), compliance=np.array([[[0, C.COMPLIANT], [0, 0]]]),
-                    radar_nm=np.concatenate([np.full((1, 1, N_LINES), 5.0), np.zeros((1, 1, N_LINES))], axis=1),
-                    domain_radii=np.full((1, 2, N_LINES), 0.5 / np.sqrt(N_LINES)))
+    terms = rewards(
+        2,
+        cfg,
+        d_goal_nm=np.array([[3.0, 0.1]]),
+        compliance=np.array([[[0, C.COMPLIANT], [0, 0]]]),
+        radar_nm=np.concatenate([np.full((1, 1, N_LINES), 5.0), np.zeros((1, 1, N_LINES))], axis=1),
+        domain_radii=np.full((1, 2, N_LINES), 0.5 / np.sqrt(N_LINES)),
+    )
     np.testing.assert_allclose(terms.colregs, [[3.0, 4.0 / 0.12]])
     np.testing.assert_allclose(terms.domain, [[0.0, -np.exp(0.25)]])
     np.testing.assert_allclose(terms.ending, [[0.0, 1.0]])
@@ -138,14 +187,20 @@ def test_weights_are_config():
 def test_batched_equals_one_env_at_a_time():
     rng = np.random.default_rng(3)
     B, N = 5, 4
-    state = {"d_obstacle_nm": rng.uniform(0, 1, (B, N)), "land_nm": rng.uniform(0, 1, (B, N)),
-             "d_goal_nm": rng.uniform(0, 3, (B, N)),
-             "prev_d_goal_nm": rng.uniform(0, 3, (B, N)), "steps": rng.integers(0, 1000, (B, N)),
-             "radar_nm": rng.uniform(0, 5, (B, N, N_LINES)), "domain_radii": rng.uniform(0.15, 0.5, (B, N, N_LINES)),
-             "compliance": rng.integers(0, 4, (B, N, N)).astype(np.int8), "active": rng.random((B, N)) > 0.2,
-             "heading_error": rng.uniform(-np.pi, np.pi, (B, N))}
+    state = {
+        "d_obstacle_nm": rng.uniform(0, 1, (B, N)),
+        "land_nm": rng.uniform(0, 1, (B, N)),
+        "d_goal_nm": rng.uniform(0, 3, (B, N)),
+        "prev_d_goal_nm": rng.uniform(0, 3, (B, N)),
+        "steps": rng.integers(0, 1000, (B, N)),
+        "radar_nm": rng.uniform(0, 5, (B, N, N_LINES)),
+        "domain_radii": rng.uniform(0.15, 0.5, (B, N, N_LINES)),
+        "compliance": rng.integers(0, 4, (B, N, N)).astype(np.int8),
+        "active": rng.random((B, N)) > 0.2,
+        "heading_error": rng.uniform(-np.pi, np.pi, (B, N)),
+    }
     cfg = RewardConfig(land_clearance_nm=0.5)
     full = compute_rewards(**state, cfg=cfg)
     for b in range(B):
-        one = compute_rewards(**{k: v[b:b + 1] for k, v in state.items()}, cfg=cfg)
+        one = compute_rewards(**{k: v[b : b + 1] for k, v in state.items()}, cfg=cfg)
         np.testing.assert_array_equal(one.total[0], full.total[b])

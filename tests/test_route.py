@@ -20,15 +20,24 @@ D_COL = 0.136
 def _square_island():
     """A 1 nm square island centred on the origin, in an 8 nm box."""
     box = shapely.box(-4.0, -4.0, 4.0, 4.0)
-    return Chart("square", water=box.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), box=box,
-                 projection=LocalProjection(0.0, 0.0))
+    return Chart(
+        "square", water=box.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), box=box, projection=LocalProjection(0.0, 0.0)
+    )
 
 
 def _in_sight(chart, pos, route, idx=0, active=True, clearance=0.05):
     route = np.asarray(route, float)[None, None]
-    return int(chart.segment_grid(0.25).farthest_in_sight(0, np.array([[pos]], float), route, np.array([[idx]]),
-                                                          np.array([[route.shape[2]]]), np.array([[active]]),
-                                                          clearance)[0, 0])
+    return int(
+        chart.segment_grid(0.25).farthest_in_sight(
+            0,
+            np.array([[pos]], float),
+            route,
+            np.array([[idx]]),
+            np.array([[route.shape[2]]]),
+            np.array([[active]]),
+            clearance,
+        )[0, 0]
+    )
 
 
 def test_a_route_point_is_in_sight_when_the_track_to_it_keeps_clear_of_land():
@@ -60,8 +69,10 @@ def test_an_islet_narrower_than_the_clearance_blocks_the_sight():
 
 def _routed(in_sight: bool):
     flag = ", waypoints_in_sight: true" if in_sight else ""
-    return load_scenario_text("name: r\nships:\n  - {id: os, role: own, start: [0, 0], waypoints: [[0, 1], [1, 1]],"
-                              f" goal: [1, 0], speed_kn: 10, controller: external{flag}}}\n")
+    return load_scenario_text(
+        "name: r\nships:\n  - {id: os, role: own, start: [0, 0], waypoints: [[0, 1], [1, 1]],"
+        f" goal: [1, 0], speed_kn: 10, controller: external{flag}}}\n"
+    )
 
 
 def test_the_observation_steers_for_the_route_point_and_the_reward_counts_the_distance_to_go():
@@ -86,11 +97,26 @@ def test_the_observation_steers_for_the_route_point_and_the_reward_counts_the_di
 
 
 def test_a_new_placement_may_bring_a_longer_route():
-    w = World([load_scenario_text("name: p\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 2], "
-                                  "speed_kn: 10, controller: external}\n")])
+    w = World(
+        [
+            load_scenario_text(
+                "name: p\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 2], "
+                "speed_kn: 10, controller: external}\n"
+            )
+        ]
+    )
     assert w.route.shape[2] == 1
-    w.ship_placer = lambda b, world: [Ship(id="os", role="own", start=(0, 0), waypoints=[(0, 1), (1, 1)],
-                                           goal=(1, 0), speed_kn=10, controller="external")]
+    w.ship_placer = lambda b, world: [
+        Ship(
+            id="os",
+            role="own",
+            start=(0, 0),
+            waypoints=[(0, 1), (1, 1)],
+            goal=(1, 0),
+            speed_kn=10,
+            controller="external",
+        )
+    ]
     w.reset(0)
     assert w.route.shape[2] == 3 and w.route_len[0, 0] == 3
     assert np.array_equal(w.target[0, 0], (0, 1)) and w.d_to_go[0, 0] == pytest.approx(3.0)

@@ -16,8 +16,9 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def test_run_command_writes_every_record(tmp_path):
-    res = CliRunner().invoke(main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--seed", "1", "--out",
-                                    str(tmp_path)])
+    res = CliRunner().invoke(
+        main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--seed", "1", "--out", str(tmp_path)]
+    )
     assert res.exit_code == 0, res.output
     m = json.loads((tmp_path / "metrics.json").read_text())
     os_ = m["ships"]["os"]
@@ -27,8 +28,20 @@ def test_run_command_writes_every_record(tmp_path):
     assert 0.136 < os_["ships"]["ts1"]["min_distance_nm"] < 3.0
     assert os_["path_length_nm"] > 5.83  # the straight start-goal distance; the OS detoured
     rows = list(csv.DictReader(open(tmp_path / "trajectory.csv")))
-    assert set(rows[0]) == {"t", "ship", "x", "y", "lat", "lon", "heading", "speed", "rudder", "rudder_cmd",
-                            "speed_cmd", "autopilot"}
+    assert set(rows[0]) == {
+        "t",
+        "ship",
+        "x",
+        "y",
+        "lat",
+        "lon",
+        "heading",
+        "speed",
+        "rudder",
+        "rudder_cmd",
+        "speed_cmd",
+        "autopilot",
+    }
     assert {r["autopilot"] for r in rows} == {"0"} and os_["autopilot_s"] == 0.0  # no policy, no transit autopilot
     first_os = next(r for r in rows if r["ship"] == "os")
     assert (float(first_os["x"]), float(first_os["y"])) == (0.0, -2.0)
@@ -47,8 +60,10 @@ def test_agent_override_changes_the_controller(tmp_path):
     assert run_episode(sc).pos[:, 0, 0].max() > 0.3  # the scenario's colregs OS gives way to starboard
 
 
-@pytest.mark.parametrize("agents, match", [({"ts7": "constant"}, "no ship"), ({"os": "autopilot"}, "unknown"),
-                                           ({"os": "external"}, "external")])
+@pytest.mark.parametrize(
+    "agents, match",
+    [({"ts7": "constant"}, "no ship"), ({"os": "autopilot"}, "unknown"), ({"os": "external"}, "external")],
+)
 def test_bad_agent_overrides(agents, match):
     with pytest.raises(InputError, match=match):
         run_episode(load_scenario(SCENARIOS / "table3_head_on.yaml"), agents)

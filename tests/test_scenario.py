@@ -109,10 +109,20 @@ def test_start_outside_the_chart():
 
 def _map_scenario(tmp_path, start, goal=(0.0, 0.3), map_name="chart.geojson"):
     # A 0.1 deg box at the equator with a land square in its east half.
-    doc = {"type": "FeatureCollection", "bbox": [0.0, 0.0, 0.1, 0.1], "features": [
-        {"type": "Feature", "properties": {"level": 1},
-         "geometry": {"type": "Polygon", "coordinates": [[[0.06, 0.0], [0.1, 0.0], [0.1, 0.1], [0.06, 0.1],
-                                                          [0.06, 0.0]]]}}]}
+    doc = {
+        "type": "FeatureCollection",
+        "bbox": [0.0, 0.0, 0.1, 0.1],
+        "features": [
+            {
+                "type": "Feature",
+                "properties": {"level": 1},
+                "geometry": {
+                    "type": "Polygon",
+                    "coordinates": [[[0.06, 0.0], [0.1, 0.0], [0.1, 0.1], [0.06, 0.1], [0.06, 0.0]]],
+                },
+            }
+        ],
+    }
     (tmp_path / "chart.geojson").write_text(json.dumps(doc))
     return f"""\
 name: m
@@ -189,13 +199,41 @@ def test_unreadable_file(tmp_path):
 
 
 # Documents built from scenario-like keys and arbitrary values: the loader loads them or raises its own error.
-KEYS = ["name", "ships", "map", "origin", "dt_s", "max_steps", "id", "role", "start", "goal", "speed_kn",
-        "heading_deg", "controller", "vessel", "waypoints", "disturbances", "wind", "enabled", "lat", "lon"]
-leaf = st.one_of(st.none(), st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True),
-                 st.text(max_size=8), st.sampled_from(["own", "target", "usv7m", "constant", "os", "ts1"]))
-documents = st.recursive(leaf, lambda kids: st.one_of(st.lists(kids, max_size=4),
-                                                      st.dictionaries(st.sampled_from(KEYS), kids, max_size=6)),
-                         max_leaves=25)
+KEYS = [
+    "name",
+    "ships",
+    "map",
+    "origin",
+    "dt_s",
+    "max_steps",
+    "id",
+    "role",
+    "start",
+    "goal",
+    "speed_kn",
+    "heading_deg",
+    "controller",
+    "vessel",
+    "waypoints",
+    "disturbances",
+    "wind",
+    "enabled",
+    "lat",
+    "lon",
+]
+leaf = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**6), 10**6),
+    st.floats(allow_nan=True),
+    st.text(max_size=8),
+    st.sampled_from(["own", "target", "usv7m", "constant", "os", "ts1"]),
+)
+documents = st.recursive(
+    leaf,
+    lambda kids: st.one_of(st.lists(kids, max_size=4), st.dictionaries(st.sampled_from(KEYS), kids, max_size=6)),
+    max_leaves=25,
+)
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -216,8 +254,9 @@ def test_random_text_loads_or_raises_our_error(text):
         pass
 
 
-@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parent.parent / "scenarios").glob("*.yaml")),
-                         ids=lambda p: p.stem)
+@pytest.mark.parametrize(
+    "path", sorted((Path(__file__).resolve().parent.parent / "scenarios").glob("*.yaml")), ids=lambda p: p.stem
+)
 def test_shipped_scenarios_are_valid(path):
     sc = load_scenario(path)
     chart = sc.chart()

@@ -14,8 +14,12 @@ TABLE3 = {  # OS start, OS goal, TS start, TS heading, TS speed, paper's entry (
     "crossing stand-on": ((0, -5), (-0.25, 1.04), (-2, 0), 90.0, 9.12, (None, 655)),  # 655 s: the OS's first action
 }
 # What this model predicts, checked below and tabled in docs/model.md: (r_a nm, entry time s, distance nm).
-PREDICTED = {"head-on": (2.865, 355, 2.860), "crossing give-way": (2.392, 555, 2.384),
-             "overtaking": (1.796, 0, 1.500), "crossing stand-on": (2.462, 660, 2.446)}
+PREDICTED = {
+    "head-on": (2.865, 355, 2.860),
+    "crossing give-way": (2.392, 555, 2.384),
+    "overtaking": (1.796, 0, 1.500),
+    "crossing stand-on": (2.462, 660, 2.446),
+}
 DT_S = 5.0  # the decision interval (DESIGN.md Modelling 8)
 
 

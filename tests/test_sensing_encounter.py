@@ -45,6 +45,7 @@ def at_bearing(rng_nm, bearing_deg, heading_deg=0.0):
 
 # --- CPA and TCPA -----------------------------------------------------------------------------------------------
 
+
 def test_cpa_of_an_offset_head_on_pass():
     rep, _ = assess((0, 0, 0, 10), (0.5, 5, 180, 10))
     assert rep.tcpa_s[0, 0, 1] == pytest.approx(900.0)  # 5 nm at 20 kn closing
@@ -78,28 +79,42 @@ def test_cpa_equals_sampled_minimum():
 
 # --- sectors -------------------------------------------------------------------------------------------------------
 
+
 def situation(ts_bearing, ts_heading, os_speed=10.0, ts_speed=10.0, rng_nm=2.0):
     rep, _ = assess((0, 0, 0, os_speed), (*at_bearing(rng_nm, ts_bearing), ts_heading, ts_speed))
     return Encounter(rep.situation[0, 0, 1]), Encounter(rep.situation[0, 1, 0])
 
 
-@pytest.mark.parametrize("bearing, want", [(6 - EPS, Encounter.HEAD_ON), (6 + EPS, Encounter.CROSSING_GIVE_WAY),
-                                           (-6 + EPS, Encounter.HEAD_ON), (-6 - EPS, Encounter.CROSSING_STAND_ON)])
+@pytest.mark.parametrize(
+    "bearing, want",
+    [
+        (6 - EPS, Encounter.HEAD_ON),
+        (6 + EPS, Encounter.CROSSING_GIVE_WAY),
+        (-6 + EPS, Encounter.HEAD_ON),
+        (-6 - EPS, Encounter.CROSSING_STAND_ON),
+    ],
+)
 def test_head_on_sector_of_the_ts_bearing(bearing, want):
     # The TS heads straight at the OS, so she sees the OS dead ahead.
     assert situation(bearing, bearing + 180)[0] == want
 
 
-@pytest.mark.parametrize("ts_heading, want", [(180 + 6 - EPS, Encounter.HEAD_ON),
-                                              (180 + 6 + EPS, Encounter.CROSSING_GIVE_WAY),
-                                              (180 - 6 - EPS, Encounter.CROSSING_GIVE_WAY)])
+@pytest.mark.parametrize(
+    "ts_heading, want",
+    [
+        (180 + 6 - EPS, Encounter.HEAD_ON),
+        (180 + 6 + EPS, Encounter.CROSSING_GIVE_WAY),
+        (180 - 6 - EPS, Encounter.CROSSING_GIVE_WAY),
+    ],
+)
 def test_head_on_needs_the_os_ahead_of_the_ts_too(ts_heading, want):
     # The TS dead ahead; her heading decides whether she sees the OS within ±6° of her bow.
     assert situation(0.0, ts_heading)[0] == want
 
 
-@pytest.mark.parametrize("ts_heading, want", [(67.5 - EPS, Encounter.OVERTAKING),
-                                              (67.5 + EPS, Encounter.CROSSING_GIVE_WAY)])
+@pytest.mark.parametrize(
+    "ts_heading, want", [(67.5 - EPS, Encounter.OVERTAKING), (67.5 + EPS, Encounter.CROSSING_GIVE_WAY)]
+)
 def test_overtaking_is_more_than_22_5_deg_abaft_the_ts_beam(ts_heading, want):
     # The TS 1 nm dead ahead at 5 kn; the OS, at 14 kn, bears 180° − heading from her bow.
     own, theirs = situation(0.0, ts_heading, os_speed=14.0, ts_speed=5.0, rng_nm=1.0)
@@ -108,28 +123,49 @@ def test_overtaking_is_more_than_22_5_deg_abaft_the_ts_beam(ts_heading, want):
     assert theirs == (Encounter.BEING_OVERTAKEN if want == Encounter.OVERTAKING else Encounter.CROSSING_GIVE_WAY)
 
 
-@pytest.mark.parametrize("bearing, want", [(112.5 + EPS, Encounter.BEING_OVERTAKEN),
-                                           (112.5 - EPS, Encounter.CROSSING_GIVE_WAY),
-                                           (-112.5 - EPS, Encounter.BEING_OVERTAKEN),
-                                           (-112.5 + EPS, Encounter.CROSSING_STAND_ON)])
+@pytest.mark.parametrize(
+    "bearing, want",
+    [
+        (112.5 + EPS, Encounter.BEING_OVERTAKEN),
+        (112.5 - EPS, Encounter.CROSSING_GIVE_WAY),
+        (-112.5 - EPS, Encounter.BEING_OVERTAKEN),
+        (-112.5 + EPS, Encounter.CROSSING_STAND_ON),
+    ],
+)
 def test_being_overtaken_from_abaft_the_beam(bearing, want):
     # The TS coming up at 20 kn on the OS's heading, the OS at 3 kn.
     assert situation(bearing, 0.0, os_speed=3.0, ts_speed=20.0, rng_nm=1.0)[0] == want
 
 
-@pytest.mark.parametrize("bearing, want", [(EPS, Encounter.CROSSING_GIVE_WAY), (0.0, Encounter.CROSSING_GIVE_WAY),
-                                           (-EPS, Encounter.CROSSING_STAND_ON)])
+@pytest.mark.parametrize(
+    "bearing, want",
+    [(EPS, Encounter.CROSSING_GIVE_WAY), (0.0, Encounter.CROSSING_GIVE_WAY), (-EPS, Encounter.CROSSING_STAND_ON)],
+)
 def test_starboard_and_port_either_side_of_the_bow(bearing, want):
     assert situation(bearing, 270.0)[0] == want
 
 
 TABLE3 = {  # OS start, OS goal, TS start, TS heading, TS speed; the OS's and the TS's situation
     "head-on": ((0, -2), (0.16, 3.83), (0, 3), 180.0, 7.71, Encounter.HEAD_ON, Encounter.HEAD_ON),
-    "crossing give-way": ((0, -4.5), (0.16, 3.78), (1.7, 0), 270.0, 7.88, Encounter.CROSSING_GIVE_WAY,
-                          Encounter.CROSSING_STAND_ON),
+    "crossing give-way": (
+        (0, -4.5),
+        (0.16, 3.78),
+        (1.7, 0),
+        270.0,
+        7.88,
+        Encounter.CROSSING_GIVE_WAY,
+        Encounter.CROSSING_STAND_ON,
+    ),
     "overtaking": ((0, -4.5), (0.25, 2), (0, -3), 0.0, 4.74, Encounter.OVERTAKING, Encounter.BEING_OVERTAKEN),
-    "crossing stand-on": ((0, -5), (-0.25, 1.04), (-2, 0), 90.0, 9.12, Encounter.CROSSING_STAND_ON,
-                          Encounter.CROSSING_GIVE_WAY),
+    "crossing stand-on": (
+        (0, -5),
+        (-0.25, 1.04),
+        (-2, 0),
+        90.0,
+        9.12,
+        Encounter.CROSSING_STAND_ON,
+        Encounter.CROSSING_GIVE_WAY,
+    ),
 }
 
 
@@ -155,6 +191,7 @@ def test_table3_encounters(case):
 
 
 # --- the held encounter and the judgement -----------------------------------------------------------------------
+
 
 def test_head_on_alteration_keeps_the_encounter_and_complies():
     state = EncounterState.zeros(1, 2)
@@ -182,8 +219,9 @@ def test_give_way_must_not_pass_ahead():
     assert state.encounter[0, 0, 1] == Encounter.CROSSING_GIVE_WAY
     # 40° to starboard at 14 kn takes the OS across the slow TS's bow.
     rep, _ = assess((0, 0, 40, 14), ts, state=state)
-    cpa = np.array(ts[:2]) + (rep.tcpa_s[0, 0, 1] / 3600) * (np.array([-5.0, 0]) - 14 * np.array(
-        [np.sin(np.deg2rad(40)), np.cos(np.deg2rad(40))]))
+    cpa = np.array(ts[:2]) + (rep.tcpa_s[0, 0, 1] / 3600) * (
+        np.array([-5.0, 0]) - 14 * np.array([np.sin(np.deg2rad(40)), np.cos(np.deg2rad(40))])
+    )
     assert -cpa[0] < 0  # the OS (at -cpa from the TS) is west of her, ahead of a TS heading west
     assert rep.dcpa_nm[0, 0, 1] < CFG.safe_cpa_nm
     assert rep.compliance[0, 0, 1] == Compliance.VIOLATION
@@ -259,8 +297,17 @@ def test_batched_equals_one_env_at_a_time():
         for b in range(B):
             s = slice(b, b + 1)
             one = assess_encounters(pos[s], vel[s], heading[s], active[s], radii[s], states[b + 1], CFG, AREA)
-            for name in ("range_nm", "dcpa_nm", "tcpa_s", "situation", "compliance", "in_action_area",
-                         "n_in_action_area", "multi_ship", "in_danger"):
+            for name in (
+                "range_nm",
+                "dcpa_nm",
+                "tcpa_s",
+                "situation",
+                "compliance",
+                "in_action_area",
+                "n_in_action_area",
+                "multi_ship",
+                "in_danger",
+            ):
                 np.testing.assert_array_equal(getattr(full, name)[b], getattr(one, name)[0])
             np.testing.assert_array_equal(states[0].encounter[b], states[b + 1].encounter[0])
         pos = pos + vel * (5 / 3600)

@@ -12,8 +12,9 @@ from marine_marl.sensing.radar import RadarConfig, RadarHit, cast_radar, cast_ra
 
 CFG = RadarConfig()
 SPACING = 2 * np.pi / CFG.n_lines
-FAR_BOX = np.array([[-50.0, -50.0, 50.0, -50.0], [50.0, -50.0, 50.0, 50.0], [50.0, 50.0, -50.0, 50.0],
-                    [-50.0, 50.0, -50.0, -50.0]])  # a chart edge out of radar range
+FAR_BOX = np.array(
+    [[-50.0, -50.0, 50.0, -50.0], [50.0, -50.0, 50.0, 50.0], [50.0, 50.0, -50.0, 50.0], [-50.0, 50.0, -50.0, -50.0]]
+)  # a chart edge out of radar range
 
 
 def _brute_ray(seg, o, d, t_max):
@@ -141,14 +142,19 @@ def test_ship_up_close_reads_its_hull_on_several_lines():
 
 
 @settings(max_examples=300, deadline=None)
-@given(v_rel=st.floats(0.0, 40.0), frac=st.floats(0.01, 0.999), bearing=st.floats(0.0, 360.0),
-       heading=st.floats(0.0, 360.0))
+@given(
+    v_rel=st.floats(0.0, 40.0),
+    frac=st.floats(0.01, 0.999),
+    bearing=st.floats(0.0, 360.0),
+    heading=st.floats(0.0, 360.0),
+)
 def test_every_ts_inside_the_action_area_is_on_some_line(v_rel, frac, bearing, heading):
     r_a = float(action_area_radius(v_rel, ActionAreaConfig()))
     assert r_a <= CFG.range_nm
     d, b = frac * r_a, np.deg2rad(bearing)
-    lengths, hit = one_ship(SegmentGrid.build(FAR_BOX, 1.0), (0.0, 0.0), heading,
-                            others=[(d * np.sin(b), d * np.cos(b))])
+    lengths, hit = one_ship(
+        SegmentGrid.build(FAR_BOX, 1.0), (0.0, 0.0), heading, others=[(d * np.sin(b), d * np.cos(b))]
+    )
     seen = hit == RadarHit.SHIP
     assert seen.any()
     radius = max(CFG.ship_radius_nm, d * np.sin(CFG.min_half_angle * SPACING))
@@ -194,7 +200,7 @@ def test_batched_equals_one_env_at_a_time_with_a_chart_per_env():
     active = rng.random((B, N)) > 0.2
     lengths, hit, ship = cast_radar(grid, chart_id, pos, heading, active, CFG)
     for b in range(B):
-        lb, hb, sb = cast_radar(grids[chart_id[b]], 0, pos[b:b + 1], heading[b:b + 1], active[b:b + 1], CFG)
+        lb, hb, sb = cast_radar(grids[chart_id[b]], 0, pos[b : b + 1], heading[b : b + 1], active[b : b + 1], CFG)
         np.testing.assert_array_equal(lengths[b], lb[0])
         np.testing.assert_array_equal(hit[b], hb[0])
         np.testing.assert_array_equal(ship[b], sb[0])

@@ -16,15 +16,16 @@ def test_buckets_hold_exactly_the_segments_that_touch_each_cell():
     for cell in range(nx * ny):
         lo = g.origin[0] + np.array([cell % nx, cell // nx]) * 0.7
         touching = np.nonzero(_segment_touches_box(seg, lo[None] - 1e-9, lo[None] + 0.7 + 1e-9))[0]
-        bucket = g.cell_items[g.cell_start[cell]:g.cell_start[cell + 1]]
+        bucket = g.cell_items[g.cell_start[cell] : g.cell_start[cell + 1]]
         assert set(bucket) == set(touching)
 
 
 def test_a_segment_on_a_cell_edge_is_in_both_cells():
     g = SegmentGrid.build(np.array([[0.0, 0.0, 2.0, 0.0], [0.0, 1.0, 2.0, 1.0], [1.0, 0.0, 1.0, 1.0]]), 0.5)
     # The vertical segment x = 1 lies on the boundary between cell columns 1 and 2.
-    cols = {int(c % g.nx[0]) for c in range(g.nx[0] * g.ny[0])
-            if 2 in g.cell_items[g.cell_start[c]:g.cell_start[c + 1]]}
+    cols = {
+        int(c % g.nx[0]) for c in range(g.nx[0] * g.ny[0]) if 2 in g.cell_items[g.cell_start[c] : g.cell_start[c + 1]]
+    }
     assert cols == {1, 2}
 
 

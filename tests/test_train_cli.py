@@ -20,8 +20,9 @@ def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("run")
     cfg = out / "small.yaml"
     cfg.write_text("waters:\n  n_envs: 8\n  ts_counts: [1, 2]\nlearner:\n  n_steps: 32\n")
-    res = CliRunner().invoke(main, ["train", "--algo", "ppo-gru", "--config", str(cfg), "--steps", "500",
-                                    "--seed", "3", "--out", str(out)])
+    res = CliRunner().invoke(
+        main, ["train", "--algo", "ppo-gru", "--config", str(cfg), "--steps", "500", "--seed", "3", "--out", str(out)]
+    )
     assert res.exit_code == 0, res.output
     return out
 
@@ -35,25 +36,51 @@ def test_train_writes_logs_and_checkpoint(run_dir):
 def test_resume_continues_the_count(run_dir, tmp_path):
     cfg = tmp_path / "small.yaml"
     cfg.write_text("waters:\n  n_envs: 8\n  ts_counts: [1, 2]\nlearner:\n  n_steps: 32\n")
-    res = CliRunner().invoke(main, ["train", "--algo", "ppo-gru", "--config", str(cfg), "--steps", "768",
-                                    "--seed", "3", "--out", str(run_dir), "--resume"])
+    res = CliRunner().invoke(
+        main,
+        [
+            "train",
+            "--algo",
+            "ppo-gru",
+            "--config",
+            str(cfg),
+            "--steps",
+            "768",
+            "--seed",
+            "3",
+            "--out",
+            str(run_dir),
+            "--resume",
+        ],
+    )
     assert res.exit_code == 0, res.output
     assert (run_dir / "progress.csv").read_text().splitlines()[-1].startswith("3,768,")
 
 
 def test_trained_policy_drives_a_scenario(run_dir, tmp_path):
-    res = CliRunner().invoke(main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--agent",
-                                    f"os=policy:{run_dir / 'checkpoint.pt'}", "--out", str(tmp_path)])
+    res = CliRunner().invoke(
+        main,
+        [
+            "run",
+            str(SCENARIOS / "table3_head_on.yaml"),
+            "--agent",
+            f"os=policy:{run_dir / 'checkpoint.pt'}",
+            "--out",
+            str(tmp_path),
+        ],
+    )
     assert res.exit_code == 0, res.output
     assert '"controller": "policy:' in (tmp_path / "metrics.json").read_text()
 
 
 def test_checkpoint_from_another_layout_is_refused(tmp_path):
-    toy = train("ppo-mlp", lambda: PointGoalVecEnv(4), steps=64, out_dir=tmp_path, config={"n_steps": 16},
-                progress=False)
+    toy = train(
+        "ppo-mlp", lambda: PointGoalVecEnv(4), steps=64, out_dir=tmp_path, config={"n_steps": 16}, progress=False
+    )
     sc = load_scenario(SCENARIOS / "table3_head_on.yaml")
-    ships = [s.model_copy(update={"controller": f"policy:{toy['checkpoint']}"}) if s.id == "os" else s
-             for s in sc.ships]
+    ships = [
+        s.model_copy(update={"controller": f"policy:{toy['checkpoint']}"}) if s.id == "os" else s for s in sc.ships
+    ]
     bad = sc.model_copy(update={"ships": ships})
     with pytest.raises(InputError) as e:
         World([bad])

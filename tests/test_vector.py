@@ -73,8 +73,10 @@ def test_real_scenario_runs_batched():
 
 
 def test_traffic_enters_when_given_a_track_and_leaves_past_its_goal_or_its_encounter():
-    tracks = {5: ([2.0, 2.0], [2.0, 1.6], 6.0),  # south, its goal 0.4 nm on (within d_goal after 0.28 nm)
-              "next": ([3.0, -6.0], [3.0, -9.0], 6.0)}  # behind the OS, going away: its encounter is over at once
+    tracks = {
+        5: ([2.0, 2.0], [2.0, 1.6], 6.0),  # south, its goal 0.4 nm on (within d_goal after 0.28 nm)
+        "next": ([3.0, -6.0], [3.0, -9.0], 6.0),
+    }  # behind the OS, going away: its encounter is over at once
     calls = []
 
     def placer(b, i, w):  # the training waters draw the track from meet_again

@@ -53,8 +53,11 @@ def test_table2_values_become_the_weather_row():
 
 
 def test_disturbances_off_means_none_of_their_forces():
-    off = Disturbances(wind=Wind(speed_ms=20.0), waves=Waves(significant_height_m=3.0),
-                       current=Current(speed_ms=2.0, direction_deg=90.0))
+    off = Disturbances(
+        wind=Wind(speed_ms=20.0),
+        waves=Waves(significant_height_m=3.0),
+        current=Current(speed_ms=2.0, direction_deg=90.0),
+    )
     assert np.all(weather_array(off, 3, seed=1) == 0.0)
     assert np.array_equal(track(weather_array(off)), track(None))
 
@@ -110,8 +113,10 @@ def test_wind_drives_a_stopped_vessel_downwind():
 def test_wave_force_first_order_averages_out_and_drift_follows_the_waves():
     theta = np.linspace(0, 2 * math.pi, 64, endpoint=False)
     cb, sb = math.cos(0.7), math.sin(0.7)
-    x, y, n = (np.array(f) for f in zip(*(wave_force(t, cb, sb, 0.04, 0.06, 0.0, 852.0, 1434.0, 5027.0, 7.0, 3.66)
-                                          for t in theta)))
+    x, y, n = (
+        np.array(f)
+        for f in zip(*(wave_force(t, cb, sb, 0.04, 0.06, 0.0, 852.0, 1434.0, 5027.0, 7.0, 3.66) for t in theta))
+    )
     assert np.abs([x.mean(), y.mean(), n.mean()]).max() < 1e-9 and np.abs(y).max() > 0
     fx, fy, fn = wave_force(1.0, cb, sb, 0.0, 0.06, 2.0, 852.0, 1434.0, 5027.0, 7.0, 3.66)
     f = 2.0 * (7.0 * abs(sb) + 3.66 * abs(cb))
@@ -119,8 +124,10 @@ def test_wave_force_first_order_averages_out_and_drift_follows_the_waves():
 
 
 def beam_on_in_waves(period_s, height_m, seconds, dt=0.25):
-    w = weather_array(Disturbances(waves=Waves(enabled=True, significant_height_m=height_m, period_s=period_s,
-                                               direction_deg=0.0)), seed=4)
+    w = weather_array(
+        Disturbances(waves=Waves(enabled=True, significant_height_m=height_m, period_s=period_s, direction_deg=0.0)),
+        seed=4,
+    )
     s = ShipState.create(1, 1, psi=math.pi / 2)  # heading east, beam on to waves from the north
     v = []
     for k in range(int(seconds / dt)):

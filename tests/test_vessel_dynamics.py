@@ -68,8 +68,9 @@ def test_frames_starboard_is_clockwise():
 def test_steady_speed_under_constant_thrust_solves_the_damping_law():
     """Thrust held at T (a static limit the loop saturates on): T = -X_u u - X_|u|u u², solved for u."""
     thrust = 800.0
-    vt = VT.model_copy(update={"power_kw": 1e6, "propulsion": VT.propulsion.model_copy(
-        update={"bollard_thrust_n": thrust})})
+    vt = VT.model_copy(
+        update={"power_kw": 1e6, "propulsion": VT.propulsion.model_copy(update={"bollard_thrust_n": thrust})}
+    )
     s = run(ShipState.create(1, 1), vessel_params(vt), 0.0, vt.max_speed_ms, 300.0)
     a, b = -VT.damping.X_u, -VT.damping.X_uu
     u = (-a + math.sqrt(a * a + 4 * b * thrust)) / (2 * b)
@@ -94,8 +95,7 @@ def test_zero_thrust_speed_decays_monotonically_as_the_closed_form():
     """No thrust (no astern power, command 0): m11 u̇ = X_u u + X_|u|u u², a Bernoulli equation with the solution
     1/u(t) = (1/u0 + b/a) exp(-a t / m11) - b/a."""
     vt = variant(propulsion={"astern_fraction": 0.0})
-    track = run(ShipState.create(1, 1, u=VT.max_speed_ms), vessel_params(vt), 0.0, 0.0, 100.0, dt=0.5,
-                record=True)
+    track = run(ShipState.create(1, 1, u=VT.max_speed_ms), vessel_params(vt), 0.0, 0.0, 100.0, dt=0.5, record=True)
     u = track[:, 0, 0, 3]
     assert np.all(np.diff(u) < 0) and np.all(u > 0)
     a, b = VT.damping.X_u, VT.damping.X_uu
@@ -160,9 +160,16 @@ def random_batch(seed, n_envs=3, n_ships=4):
     other = variant(rudder={"area_m2": 0.12}, damping={"N_ur": -1500.0})
     types = [[VT if rng.random() < 0.5 else other for _ in range(n_ships)] for _ in range(n_envs)]
     shape = (n_envs, n_ships)
-    s = ShipState.create(n_envs, n_ships, x=rng.uniform(-500, 500, shape), y=rng.uniform(-500, 500, shape),
-                         psi=rng.uniform(-math.pi, math.pi, shape), u=rng.uniform(0, 10, shape),
-                         v=rng.uniform(-1, 1, shape), r=rng.uniform(-0.3, 0.3, shape))
+    s = ShipState.create(
+        n_envs,
+        n_ships,
+        x=rng.uniform(-500, 500, shape),
+        y=rng.uniform(-500, 500, shape),
+        psi=rng.uniform(-math.pi, math.pi, shape),
+        u=rng.uniform(0, 10, shape),
+        v=rng.uniform(-1, 1, shape),
+        r=rng.uniform(-0.3, 0.3, shape),
+    )
     rudder = rng.uniform(-0.5, 0.5, shape)
     speed = rng.uniform(0, 11, shape)
     return s, vessel_params(types, n_envs), rudder, speed
@@ -171,8 +178,12 @@ def random_batch(seed, n_envs=3, n_ships=4):
 def weather(n_envs, seed=3):
     from marine_marl.vessel.disturbances import Current, Disturbances, Wind, weather_array
 
-    d = Disturbances.table2().model_copy(update={"current": Current(enabled=True, speed_ms=0.6, direction_deg=120.0),
-                                                 "wind": Wind(enabled=True, speed_ms=8.0, direction_deg=35.0)})
+    d = Disturbances.table2().model_copy(
+        update={
+            "current": Current(enabled=True, speed_ms=0.6, direction_deg=120.0),
+            "wind": Wind(enabled=True, speed_ms=8.0, direction_deg=35.0),
+        }
+    )
     return weather_array(d, n_envs, seed)
 
 
@@ -184,9 +195,9 @@ def test_batched_step_equals_one_ship_step_ship_by_ship():
         step(batch, params, rudder, speed, 5.0 * k, 5.0, w)
     for e in range(3):
         for i in range(4):
-            one = ShipState(s.data[e:e + 1, i:i + 1].copy())
+            one = ShipState(s.data[e : e + 1, i : i + 1].copy())
             for k in range(4):
-                step(one, params[e:e + 1, i:i + 1].copy(), rudder[e, i], speed[e, i], 5.0 * k, 5.0, w[e:e + 1])
+                step(one, params[e : e + 1, i : i + 1].copy(), rudder[e, i], speed[e, i], 5.0 * k, 5.0, w[e : e + 1])
             np.testing.assert_allclose(one.data[0, 0], batch.data[e, i], rtol=0, atol=1e-12)
 
 
@@ -210,12 +221,12 @@ def test_ground_velocity_adds_the_current():
 def test_rk4_substeps_converge():
     """The default substep against 0.05 s through a hard 20°/20° zig-zag at 20 kn: the scheme, not the step, sets
     the result (docs/model.md quotes the figures)."""
+
     def zigzag(h):
         s = ShipState.create(1, 1, u=VT.max_speed_ms)
         out = []
         for k in range(12):
-            step(s, P, math.radians(20) * (1 if k // 2 % 2 == 0 else -1), VT.max_speed_ms, 5.0 * k, 5.0,
-                 max_substep=h)
+            step(s, P, math.radians(20) * (1 if k // 2 % 2 == 0 else -1), VT.max_speed_ms, 5.0 * k, 5.0, max_substep=h)
             out.append(s.data[0, 0].copy())
         return np.array(out)
 

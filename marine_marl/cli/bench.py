@@ -11,10 +11,16 @@ from marine_marl.evaluation.bench import BENCHMARKS, format_results, run_benchma
 
 @click.command()
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
-@click.option("--seconds", default=2.0, show_default=True, type=click.FloatRange(min=0.01),
-              help="Measuring time per case.")
-@click.option("--only", "names", multiple=True, type=click.Choice(sorted(BENCHMARKS)),
-              help="Run only these benchmarks (repeatable).")
+@click.option(
+    "--seconds", default=2.0, show_default=True, type=click.FloatRange(min=0.01), help="Measuring time per case."
+)
+@click.option(
+    "--only",
+    "names",
+    multiple=True,
+    type=click.Choice(sorted(BENCHMARKS)),
+    help="Run only these benchmarks (repeatable).",
+)
 def bench(as_json, seconds, names):
     """Measure throughput: ship dynamics (ship-substeps/s, µs per ship per 5 s step) and the environment
     (agent-steps/s through the ParallelEnv and through the batched core)."""

@@ -15,9 +15,14 @@ def _read_env(ctx, param, path):
     return None if path is None else read_env_config(path)
 
 
-env_option = click.option("--env", "env", type=click.Path(dir_okay=False, exists=True), callback=_read_env,
-                          help="YAML file of environment settings (EnvConfig fields, e.g. 'speed_authority: "
-                               "action_area'); default: those of docs/model.md.")
+env_option = click.option(
+    "--env",
+    "env",
+    type=click.Path(dir_okay=False, exists=True),
+    callback=_read_env,
+    help="YAML file of environment settings (EnvConfig fields, e.g. 'speed_authority: "
+    "action_area'); default: those of docs/model.md.",
+)
 
 
 def _agents(specs) -> dict[str, str]:
@@ -32,8 +37,13 @@ def _agents(specs) -> dict[str, str]:
 
 @click.command()
 @click.argument("scenario_path", type=click.Path(dir_okay=False))
-@click.option("--agent", "agents", multiple=True, metavar="ID=CONTROLLER",
-              help="Drive a ship with this controller instead of its scenario's (repeatable).")
+@click.option(
+    "--agent",
+    "agents",
+    multiple=True,
+    metavar="ID=CONTROLLER",
+    help="Drive a ship with this controller instead of its scenario's (repeatable).",
+)
 @click.option("--seed", default=0, show_default=True, help="Seed of the sea state.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Folder for the records.")
 @env_option
@@ -48,25 +58,44 @@ def run(scenario_path, agents, seed, out_dir, env):
         ep = run_episode(sc, _agents(agents), seed=seed, config=env, progress=bar.update)
     metrics = write_episode(ep, out_dir)
     for sid, m in metrics["ships"].items():
-        verdicts = ", ".join(f"{o}: {r['encounter']['type']} {r['encounter']['verdict']}"
-                             for o, r in m["ships"].items() if "encounter" in r)
-        closest = min((r["min_distance_nm"] for r in m["ships"].values() if r["min_distance_nm"] is not None),
-                      default=float("nan"))
-        click.echo(f"{sid:5s} {m['outcome']:9s} {m['time_s']:6.0f} s  {m['path_length_nm']:5.2f} nm  "
-                   f"closest ship {closest:.3f} nm  land {m['min_distance_to_land_nm']:.3f} nm"
-                   + (f"  [{verdicts}]" if verdicts else ""))
+        verdicts = ", ".join(
+            f"{o}: {r['encounter']['type']} {r['encounter']['verdict']}"
+            for o, r in m["ships"].items()
+            if "encounter" in r
+        )
+        closest = min(
+            (r["min_distance_nm"] for r in m["ships"].values() if r["min_distance_nm"] is not None),
+            default=float("nan"),
+        )
+        click.echo(
+            f"{sid:5s} {m['outcome']:9s} {m['time_s']:6.0f} s  {m['path_length_nm']:5.2f} nm  "
+            f"closest ship {closest:.3f} nm  land {m['min_distance_to_land_nm']:.3f} nm"
+            + (f"  [{verdicts}]" if verdicts else "")
+        )
     click.echo(f"wrote {out_dir}/metrics.json, trajectory.csv, trajectory.geojson, episode.png")
 
 
 @click.command()
-@click.option("--agent", "spec", default="os=colregs", show_default=True, metavar="os=CONTROLLER",
-              help="The own ship's controller, e.g. os=policy:policies/ppo_gru.pt.")
+@click.option(
+    "--agent",
+    "spec",
+    default="os=colregs",
+    show_default=True,
+    metavar="os=CONTROLLER",
+    help="The own ship's controller, e.g. os=policy:policies/ppo_gru.pt.",
+)
 @click.option("--waters", "n_waters", default=100, show_default=True, help="Evaluation waters per TS count.")
-@click.option("--ts", "ts_counts", multiple=True, type=int, default=(2, 4, 6), show_default=True,
-              help="TS counts (repeatable).")
+@click.option(
+    "--ts", "ts_counts", multiple=True, type=int, default=(2, 4, 6), show_default=True, help="TS counts (repeatable)."
+)
 @click.option("--seed0", default=0, show_default=True, help="First evaluation-waters seed.")
-@click.option("--purpose", type=click.Choice(["eval", "train"]), default="eval", show_default=True,
-              help="Held-out evaluation waters, or the training waters (for comparison).")
+@click.option(
+    "--purpose",
+    type=click.Choice(["eval", "train"]),
+    default="eval",
+    show_default=True,
+    help="Held-out evaluation waters, or the training waters (for comparison).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
 @env_option
 def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, env):
@@ -83,15 +112,23 @@ def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, env):
         click.echo(json.dumps(res, indent=2))
         return
     for n_ts, r in res.items():
-        click.echo(f"{n_ts} TSs: success {r['goal']}/{r['episodes']} = {r['success_rate']:.2f}  collision "
-                   f"{r['collision']}  grounding {r['grounding']}  timeout {r['timeout']}")
+        click.echo(
+            f"{n_ts} TSs: success {r['goal']}/{r['episodes']} = {r['success_rate']:.2f}  collision "
+            f"{r['collision']}  grounding {r['grounding']}  timeout {r['timeout']}"
+        )
 
 
 @click.command()
-@click.option("--algos", multiple=True, help="Algorithms (repeatable): ddpg, ppo, ppo-lstm, ppo-gru, dwa, apf, vo. "
-                                            "Default: all.")
-@click.option("--set", "set_name", default="benchmark", show_default=True,
-              help="A folder of scenario files, or a name under scenarios/.")
+@click.option(
+    "--algos", multiple=True, help="Algorithms (repeatable): ddpg, ppo, ppo-lstm, ppo-gru, dwa, apf, vo. Default: all."
+)
+@click.option(
+    "--set",
+    "set_name",
+    default="benchmark",
+    show_default=True,
+    help="A folder of scenario files, or a name under scenarios/.",
+)
 @click.option("--workers", default=2, show_default=True, help="Worker processes.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Results folder.")
@@ -120,8 +157,13 @@ def benchmark(algos, set_name, workers, as_json, out_dir, env):
 
 
 @click.command()
-@click.option("--policy", default="policies/ppo_gru.pt", show_default=True, type=click.Path(dir_okay=False),
-              help="The own ship's trained policy.")
+@click.option(
+    "--policy",
+    default="policies/ppo_gru.pt",
+    show_default=True,
+    type=click.Path(dir_okay=False),
+    help="The own ship's trained policy.",
+)
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Results folder.")
 @env_option
 def reproduce(policy, out_dir, env):

@@ -49,8 +49,10 @@ def show(path, as_json):
     click.echo(f"{sc.name}: {sc.description}".rstrip(": "))
     click.echo(f"map: {sc.map or 'open water'}  origin: {doc['origin']}  dt: {sc.dt_s} s  max steps: {sc.max_steps}")
     for s in sc.ships:
-        click.echo(f"  {s.id:6s} {s.role:6s} {s.vessel:8s} start {list(s.start)} goal {list(s.goal)} "
-                   f"heading {s.heading_deg:.1f} deg  {s.speed_kn} kn  {s.controller}")
+        click.echo(
+            f"  {s.id:6s} {s.role:6s} {s.vessel:8s} start {list(s.start)} goal {list(s.goal)} "
+            f"heading {s.heading_deg:.1f} deg  {s.speed_kn} kn  {s.controller}"
+        )
 
 
 @scenario.command()

@@ -23,8 +23,12 @@ def _read_config(path) -> tuple[dict, dict]:
 
 @click.command()
 @click.option("--algo", required=True, type=click.Choice(ALGOS), help="Learner.")
-@click.option("--config", "config_path", type=click.Path(dir_okay=False, exists=True),
-              help="YAML with 'waters' (training waters) and 'learner' (hyperparameters) sections.")
+@click.option(
+    "--config",
+    "config_path",
+    type=click.Path(dir_okay=False, exists=True),
+    help="YAML with 'waters' (training waters) and 'learner' (hyperparameters) sections.",
+)
 @click.option("--steps", default=2_000_000, show_default=True, help="Environment steps in all.")
 @click.option("--seed", default=0, show_default=True, help="Seed of the waters, the networks and the sampling.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Run folder.")
@@ -42,12 +46,15 @@ def train(algo, config_path, steps, seed, out_dir, resume):
     except ValidationError as e:
         err = e.errors()[0]
         raise InputError(err["msg"], file=config_path, key="waters." + ".".join(map(str, err["loc"]))) from None
-    result = run_training(algo, lambda: training_env(wcfg, seed), steps, seed=seed, out_dir=out_dir,
-                          config=learner, resume=resume)
+    result = run_training(
+        algo, lambda: training_env(wcfg, seed), steps, seed=seed, out_dir=out_dir, config=learner, resume=resume
+    )
     last = result["last"] or {}
-    click.echo(f"{algo}: {result['env_steps']:,} env steps, {result['iteration']} iterations; last mean episode "
-               f"reward {last.get('episode_reward_mean', float('nan')):.1f}, success "
-               f"{last.get('success_rate', float('nan')):.2f}; checkpoint {result['checkpoint']}")
+    click.echo(
+        f"{algo}: {result['env_steps']:,} env steps, {result['iteration']} iterations; last mean episode "
+        f"reward {last.get('episode_reward_mean', float('nan')):.1f}, success "
+        f"{last.get('success_rate', float('nan')):.2f}; checkpoint {result['checkpoint']}"
+    )
 
 
 @click.command("plot-training")
@@ -59,6 +66,8 @@ def plot_training(run_dirs, out_path):
 
     summary = plot([Path(d) for d in run_dirs], out_path)
     for algo, s in summary.items():
-        click.echo(f"{algo}: {s['runs']} run(s), {s['iterations']} iterations, converged at "
-                   f"{s['converged_at'] if s['converged_at'] is not None else 'not converged'}")
+        click.echo(
+            f"{algo}: {s['runs']} run(s), {s['iterations']} iterations, converged at "
+            f"{s['converged_at'] if s['converged_at'] is not None else 'not converged'}"
+        )
     click.echo(f"wrote {out_path}")

@@ -14,10 +14,10 @@ POLICY_PREFIX = "policy:"
 def controller_problem(spec: str, base_dir: Path | None = None) -> str | None:
     """Why ``spec`` names no usable controller, or None when it does."""
     if spec.startswith(POLICY_PREFIX):
-        path = Path(spec[len(POLICY_PREFIX):])
+        path = Path(spec[len(POLICY_PREFIX) :])
         if not path.is_absolute() and base_dir is not None and not path.is_file():
             path = base_dir / path
-        return None if path.is_file() else f"policy checkpoint not found: {spec[len(POLICY_PREFIX):]!r}"
+        return None if path.is_file() else f"policy checkpoint not found: {spec[len(POLICY_PREFIX) :]!r}"
     if spec not in CONTROLLER_NAMES:
         return f"unknown controller {spec!r}; known: {', '.join(CONTROLLER_NAMES)}, or policy:PATH"
     return None

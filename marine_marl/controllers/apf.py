@@ -32,12 +32,19 @@ class ApfConfig(BaseModel):
     ts_gain: float = Field(2.0, ge=0.0, description="Largest push of one TS on a collision course.")
     ts_cpa_nm: float = Field(0.8, gt=0.0, description="A TS predicted to pass farther than this does not push, nm.")
     ts_tcpa_s: float = Field(300.0, gt=0.0, description="Time scale of the push: it falls as exp(-TCPA / this).")
-    starboard_nm: float = Field(0.1, ge=0.0, description="Miss distances below about this push to starboard "
-                                                         "rather than along the miss vector, nm.")
+    starboard_nm: float = Field(
+        0.1,
+        ge=0.0,
+        description="Miss distances below about this push to starboard rather than along the miss vector, nm.",
+    )
     ts_near_gain: float = Field(0.005, ge=0.0, description="η of a TS's present position, nm³.")
     ts_near_nm: float = Field(0.4, gt=0.0, description="ρ₀ of a TS's present position, nm.")
-    min_speed_frac: float = Field(0.3, gt=0.0, le=1.0, description="Least speed, fraction of the route speed, when "
-                                                                   "the force points away from the goal.")
+    min_speed_frac: float = Field(
+        0.3,
+        gt=0.0,
+        le=1.0,
+        description="Least speed, fraction of the route speed, when the force points away from the goal.",
+    )
     land: LandConfig = Field(default_factory=LandConfig)
 
 

@@ -22,13 +22,21 @@ class LandConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    echo_bearing_lines: float = Field(1.0, gt=0.0, description="A line within this many line spacings of a ship's "
-                                                              "bearing may show that ship.")
-    echo_range_frac: float = Field(0.15, ge=0.0, description="... if it reads within this fraction of the ship's "
-                                                             "range (a ship's disc reads up to 9 % short).")
+    echo_bearing_lines: float = Field(
+        1.0, gt=0.0, description="A line within this many line spacings of a ship's bearing may show that ship."
+    )
+    echo_range_frac: float = Field(
+        0.15,
+        ge=0.0,
+        description="... if it reads within this fraction of the ship's range (a ship's disc reads up to 9 % short).",
+    )
     echo_range_min_nm: float = Field(0.02, ge=0.0, description="... or within this distance of it, nm.")
-    half_width_nm: float = Field(0.2, gt=0.0, description="Half-width of the corridor a heading must keep clear "
-                                                          "of land, nm: d_collision 0.136 nm plus a margin.")
+    half_width_nm: float = Field(
+        0.2,
+        gt=0.0,
+        description="Half-width of the corridor a heading must keep clear "
+        "of land, nm: d_collision 0.136 nm plus a margin.",
+    )
 
 
 def line_bearings(view: ShipView) -> np.ndarray:
@@ -51,8 +59,11 @@ def land_lines(view: ShipView, cfg: LandConfig) -> np.ndarray:
     off = np.abs(wrap_pi(bearings[None, None, None, :] - rep.rel_bearing[..., None]))
     reading = view.radar_nm[:, :, None, :]
     tol = np.maximum(cfg.echo_range_frac * rep.range_nm, cfg.echo_range_min_nm)[..., None]
-    echo = ((off <= cfg.echo_bearing_lines * spacing) & (np.abs(reading - rep.range_nm[..., None]) <= tol)
-            & others(view)[..., None])
+    echo = (
+        (off <= cfg.echo_bearing_lines * spacing)
+        & (np.abs(reading - rep.range_nm[..., None]) <= tol)
+        & others(view)[..., None]
+    )
     return np.where(echo.any(axis=2), np.inf, view.radar_nm)
 
 
@@ -72,8 +83,9 @@ def free_run(land: np.ndarray, bearings: np.ndarray, rel_heading: np.ndarray, ha
     return np.where(blocks, along, np.inf).min(axis=-1)
 
 
-def heading_room(view: ShipView, cfg: LandConfig, rel_heading: np.ndarray,
-                 land_run_nm: float) -> tuple[np.ndarray, np.ndarray]:
+def heading_room(
+    view: ShipView, cfg: LandConfig, rel_heading: np.ndarray, land_run_nm: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The free run along each candidate heading (``free_run`` on the land lines), and the run a heading needs:
     ``land_run_nm``, never more than to the goal plus the corridor's half-width. Both (B, N, C) nm."""
     run = free_run(land_lines(view, cfg), line_bearings(view), rel_heading, cfg.half_width_nm)

@@ -32,30 +32,54 @@ from marine_marl.units import wrap_pi
 class DwaConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    n_rudder: int = Field(11, ge=3, description="Rudder angles in the window, evenly from full port to full "
-                                                "starboard (the 20°/s servo reaches any of them within the step).")
-    speed_step_kn: float = Field(4.0, gt=0.0, description="Speed change reachable in one step, kn (the speed loop "
-                                                          "takes 14 kn to 10 kn or 16 kn in 5 s).")
+    n_rudder: int = Field(
+        11,
+        ge=3,
+        description="Rudder angles in the window, evenly from full port to full "
+        "starboard (the 20°/s servo reaches any of them within the step).",
+    )
+    speed_step_kn: float = Field(
+        4.0,
+        gt=0.0,
+        description="Speed change reachable in one step, kn (the speed loop takes 14 kn to 10 kn or 16 kn in 5 s).",
+    )
     min_speed_kn: float = Field(2.0, ge=0.0, description="Slowest speed in the window, kn.")
     horizon_s: float = Field(120.0, gt=0.0, description="How far ahead each candidate is simulated against TSs, s.")
-    ship_clearance_nm: float = Field(0.25, gt=0.0, description="A candidate passing a TS closer than this is "
-                                                               "inadmissible, nm: d_collision 0.136 plus a margin.")
-    land_run_nm: float = Field(0.5, gt=0.0, description="Free run a heading needs ahead, nm (never more than to "
-                                                        "the goal, plus the corridor's half-width): a ship keeps "
-                                                        "room to turn instead of creeping up to land slowly.")
+    ship_clearance_nm: float = Field(
+        0.25,
+        gt=0.0,
+        description="A candidate passing a TS closer than this is inadmissible, nm: d_collision 0.136 plus a margin.",
+    )
+    land_run_nm: float = Field(
+        0.5,
+        gt=0.0,
+        description="Free run a heading needs ahead, nm (never more than to "
+        "the goal, plus the corridor's half-width): a ship keeps "
+        "room to turn instead of creeping up to land slowly.",
+    )
     clearance_cap_nm: float = Field(1.0, gt=0.0, description="Clearance above this scores no better, nm.")
     heading_weight: float = Field(1.0, ge=0.0, description="Weight of the goal heading term (Fox et al.'s α).")
     clearance_weight: float = Field(0.3, ge=0.0, description="Weight of the clearance term (β).")
     speed_weight: float = Field(0.2, ge=0.0, description="Weight of the speed term (γ).")
-    starboard_weight: float = Field(0.02, ge=0.0, description="Weight of a small preference for starboard "
-                                                              "rudder, so that a symmetric encounter (head-on) is "
-                                                              "resolved to starboard, as COLREGs would.")
-    goal_lambda: float = Field(0.8, gt=0.0, le=1.0, description="The window also holds the rudder that removes "
-                                                                "this fraction of the goal heading error in one "
-                                                                "step, so open water needs no grid-sized zigzag.")
+    starboard_weight: float = Field(
+        0.02,
+        ge=0.0,
+        description="Weight of a small preference for starboard "
+        "rudder, so that a symmetric encounter (head-on) is "
+        "resolved to starboard, as COLREGs would.",
+    )
+    goal_lambda: float = Field(
+        0.8,
+        gt=0.0,
+        le=1.0,
+        description="The window also holds the rudder that removes "
+        "this fraction of the goal heading error in one "
+        "step, so open water needs no grid-sized zigzag.",
+    )
     land: LandConfig = Field(default_factory=LandConfig)
-    los: LosConfig = Field(LosConfig(lookahead_nm=100.0), description="Goal heading; a lookahead past the goal "
-                                                                     "aims straight at it.")
+    los: LosConfig = Field(
+        LosConfig(lookahead_nm=100.0), description="Goal heading; a lookahead past the goal aims straight at it."
+    )
 
 
 class Dwa(Controller):
@@ -99,8 +123,9 @@ class Dwa(Controller):
         # against the TSs, moving straight: from the arc's end over the rest of the horizon (B, N, C, N)
         ts_pos = view.pos + velocity(view.heading, view.speed_kn) * dt  # where the TSs are after the step
         rel_pos = ts_pos[:, None, None, :, :] - p1[:, :, :, None, :]
-        rel_vel = (velocity(view.heading, view.speed_kn)[:, None, None, :, :]
-                   - velocity(heading, speed)[:, :, :, None, :])
+        rel_vel = (
+            velocity(view.heading, view.speed_kn)[:, None, None, :, :] - velocity(heading, speed)[:, :, :, None, :]
+        )
         d_ts = min_distance(rel_pos, rel_vel, cfg.horizon_s - dt)
         d_ts = np.minimum(d_ts, view.encounters.range_nm[:, :, None, :])
         d_ts = np.where(others(view)[:, :, None, :], d_ts, np.inf).min(axis=-1)
@@ -110,13 +135,16 @@ class Dwa(Controller):
 
         admissible = (d_ts >= cfg.ship_clearance_nm) & (run >= need)
         clearance = np.minimum(np.minimum(d_ts, run), cfg.clearance_cap_nm)
-        score = (cfg.heading_weight * (1.0 - np.abs(wrap_pi(heading - goal[..., None])) / np.pi)
-                 + cfg.clearance_weight * clearance / cfg.clearance_cap_nm
-                 + cfg.speed_weight * (1.0 - np.abs(speed - view.hold_speed_kn[..., None])
-                                       / np.maximum(view.hold_speed_kn[..., None], 1e-9))
-                 + cfg.starboard_weight * rudder / view.max_rudder_deg[..., None])
+        score = (
+            cfg.heading_weight * (1.0 - np.abs(wrap_pi(heading - goal[..., None])) / np.pi)
+            + cfg.clearance_weight * clearance / cfg.clearance_cap_nm
+            + cfg.speed_weight
+            * (1.0 - np.abs(speed - view.hold_speed_kn[..., None]) / np.maximum(view.hold_speed_kn[..., None], 1e-9))
+            + cfg.starboard_weight * rudder / view.max_rudder_deg[..., None]
+        )
         any_ok = admissible.any(axis=-1, keepdims=True)
         # with no admissible command the ship takes the one that keeps it farthest from everything
         best = np.argmax(np.where(any_ok, np.where(admissible, score, -np.inf), clearance), axis=-1)[..., None]
-        return commands(np.take_along_axis(rudder, best, axis=-1)[..., 0],
-                        np.take_along_axis(speed, best, axis=-1)[..., 0])
+        return commands(
+            np.take_along_axis(rudder, best, axis=-1)[..., 0], np.take_along_axis(speed, best, axis=-1)[..., 0]
+        )

@@ -25,8 +25,9 @@ class Constant(Controller):
         self.autopilot = Autopilot(vessels, cfg)
 
     def act(self, view: ShipView) -> np.ndarray:
-        rudder = self.autopilot.rudder_deg(view.heading, view.hold_heading, view.speed_kn, view.max_rudder_deg,
-                                           view.dt_s)
+        rudder = self.autopilot.rudder_deg(
+            view.heading, view.hold_heading, view.speed_kn, view.max_rudder_deg, view.dt_s
+        )
         return _commands(rudder, view.hold_speed_kn)
 
 
@@ -66,17 +67,29 @@ class Waypoints(Controller):
 class ColregsConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    safe_cpa_nm: float = Field(1.0, gt=0.0, description="A predicted CPA below this is a risk of collision, nm "
-                                                        "(the encounter judgement's safe CPA).")
-    give_way_alteration_deg: float = Field(40.0, gt=0.0, lt=90.0, description="Course off the route to starboard "
-                                                                               "while giving way, deg (≥ 30: readily "
-                                                                               "apparent, Rule 8(b)).")
-    danger_alteration_deg: float = Field(90.0, gt=0.0, le=180.0, description="Under immediate danger: steer this "
-                                                                             "far to starboard of the TS's bearing.")
-    land_clearance_nm: float = Field(0.4, gt=0.0, description="A heading whose radar line reads less than this is "
-                                                              "blocked.")
-    blocked_speed_factor: float = Field(0.5, gt=0.0, le=1.0, description="Speed factor when the wanted alteration "
-                                                                         "is blocked (Rule 8(e): slacken speed).")
+    safe_cpa_nm: float = Field(
+        1.0,
+        gt=0.0,
+        description="A predicted CPA below this is a risk of collision, nm (the encounter judgement's safe CPA).",
+    )
+    give_way_alteration_deg: float = Field(
+        40.0,
+        gt=0.0,
+        lt=90.0,
+        description="Course off the route to starboard while giving way, deg (≥ 30: readily apparent, Rule 8(b)).",
+    )
+    danger_alteration_deg: float = Field(
+        90.0, gt=0.0, le=180.0, description="Under immediate danger: steer this far to starboard of the TS's bearing."
+    )
+    land_clearance_nm: float = Field(
+        0.4, gt=0.0, description="A heading whose radar line reads less than this is blocked."
+    )
+    blocked_speed_factor: float = Field(
+        0.5,
+        gt=0.0,
+        le=1.0,
+        description="Speed factor when the wanted alteration is blocked (Rule 8(e): slacken speed).",
+    )
 
 
 GIVE_WAY = (Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKING)
@@ -92,8 +105,13 @@ class Colregs(Controller):
 
     name = "colregs"
 
-    def __init__(self, vessels, cfg: ColregsConfig = ColregsConfig(), los: LosConfig = LosConfig(),
-                 autopilot: AutopilotConfig = AutopilotConfig()):
+    def __init__(
+        self,
+        vessels,
+        cfg: ColregsConfig = ColregsConfig(),
+        los: LosConfig = LosConfig(),
+        autopilot: AutopilotConfig = AutopilotConfig(),
+    ):
         self.cfg, self.los = cfg, los
         self.autopilot = Autopilot(vessels, autopilot)
         self.giving_way = self.give_way_course = self.stand_on_course = self.standing_on = None
@@ -116,10 +134,12 @@ class Colregs(Controller):
         self.giving_way = (self.giving_way & closing) | (risk & np.isin(view.encounter, GIVE_WAY))
         give_way = self.giving_way.any(axis=-1)
         starts = give_way & ~was_giving_way
-        self.give_way_course = np.where(starts, view.heading + np.radians(cfg.give_way_alteration_deg),
-                                        self.give_way_course)
-        stand_on = (risk & np.isin(view.encounter, (Encounter.CROSSING_STAND_ON, Encounter.BEING_OVERTAKEN))
-                    ).any(axis=-1) & ~give_way
+        self.give_way_course = np.where(
+            starts, view.heading + np.radians(cfg.give_way_alteration_deg), self.give_way_course
+        )
+        stand_on = (risk & np.isin(view.encounter, (Encounter.CROSSING_STAND_ON, Encounter.BEING_OVERTAKEN))).any(
+            axis=-1
+        ) & ~give_way
         self.stand_on_course = np.where(stand_on & ~self.standing_on, view.heading, self.stand_on_course)
         self.standing_on = stand_on
         danger_pair = rep.immediate_danger & view.active[:, None, :]
@@ -134,8 +154,9 @@ class Colregs(Controller):
         wanted, blocked = self._clear_of_land(view, wanted, route)
 
         rudder = self.autopilot.rudder_deg(view.heading, wanted, view.speed_kn, view.max_rudder_deg, view.dt_s)
-        speed = np.where(blocked & (give_way | danger), view.hold_speed_kn * cfg.blocked_speed_factor,
-                         view.hold_speed_kn)
+        speed = np.where(
+            blocked & (give_way | danger), view.hold_speed_kn * cfg.blocked_speed_factor, view.hold_speed_kn
+        )
         return _commands(rudder, speed)
 
     def _clear_of_land(self, view: ShipView, wanted, route):

@@ -41,25 +41,41 @@ class VoConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     radius_nm: float = Field(0.25, gt=0.0, description="Cone radius: d_collision 0.136 nm plus a margin, nm.")
-    horizon_s: float = Field(300.0, gt=0.0, description="Truncation of the cones: closer approaches later than "
-                                                        "this are not obstacles yet, s.")
-    heading_span_deg: float = Field(120.0, gt=0.0, le=180.0, description="Candidate headings reach this far either "
-                                                                         "side of the present one, deg.")
+    horizon_s: float = Field(
+        300.0,
+        gt=0.0,
+        description="Truncation of the cones: closer approaches later than this are not obstacles yet, s.",
+    )
+    heading_span_deg: float = Field(
+        120.0, gt=0.0, le=180.0, description="Candidate headings reach this far either side of the present one, deg."
+    )
     heading_step_deg: float = Field(5.0, gt=0.0, description="Spacing of the candidate headings, deg.")
-    speed_fractions: tuple[float, ...] = Field((1.0, 0.75, 0.5, 0.25), description="Candidate speeds, fractions "
-                                                                                   "of the route speed.")
-    land_run_nm: float = Field(0.5, gt=0.0, description="Free run a heading needs ahead, nm (never more than to "
-                                                        "the goal, plus the corridor's half-width).")
-    cone_penalty: float = Field(10.0, gt=0.0, description="Cost of a velocity inside a cone, plus that times its "
-                                                          "depth (radius - predicted miss) / radius.")
+    speed_fractions: tuple[float, ...] = Field(
+        (1.0, 0.75, 0.5, 0.25), description="Candidate speeds, fractions of the route speed."
+    )
+    land_run_nm: float = Field(
+        0.5,
+        gt=0.0,
+        description="Free run a heading needs ahead, nm (never more than to the goal, plus the corridor's half-width).",
+    )
+    cone_penalty: float = Field(
+        10.0,
+        gt=0.0,
+        description="Cost of a velocity inside a cone, plus that times its depth (radius - predicted miss) / radius.",
+    )
     land_penalty: float = Field(10.0, gt=0.0, description="Cost of a heading short of free run.")
     colregs_penalty: float = Field(3.0, ge=0.0, description="Cost of passing a give-way TS on the wrong side.")
-    colregs_cpa_nm: float = Field(1.0, gt=0.0, description="A give-way TS whose present DCPA is below this puts "
-                                                           "the side constraint on, nm (the encounter judgement's "
-                                                           "safe CPA).")
+    colregs_cpa_nm: float = Field(
+        1.0,
+        gt=0.0,
+        description="A give-way TS whose present DCPA is below this puts "
+        "the side constraint on, nm (the encounter judgement's "
+        "safe CPA).",
+    )
     land: LandConfig = Field(default_factory=LandConfig)
-    los: LosConfig = Field(LosConfig(lookahead_nm=100.0), description="Preferred heading; a lookahead past the "
-                                                                     "goal aims straight at it.")
+    los: LosConfig = Field(
+        LosConfig(lookahead_nm=100.0), description="Preferred heading; a lookahead past the goal aims straight at it."
+    )
 
 
 class Vo(Controller):
@@ -118,6 +134,5 @@ class Vo(Controller):
         best = np.argmin(cost.reshape(*cost.shape[:2], -1), axis=-1)
         h, s = np.unravel_index(best, cost.shape[2:])
         wanted = np.take_along_axis(heading[..., 0], h[..., None], axis=-1)[..., 0]
-        rudder = self.autopilot.rudder_deg(view.heading, wrap_pi(wanted), view.speed_kn, view.max_rudder_deg,
-                                           view.dt_s)
+        rudder = self.autopilot.rudder_deg(view.heading, wrap_pi(wanted), view.speed_kn, view.max_rudder_deg, view.dt_s)
         return commands(rudder, np.take_along_axis(speed[..., 0, :], s[..., None], axis=-1)[..., 0])

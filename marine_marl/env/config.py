@@ -26,40 +26,69 @@ class EnvConfig(BaseModel):
     domain: DomainConfig = Field(default_factory=DomainConfig)
     action_area: ActionAreaConfig = Field(default_factory=ActionAreaConfig)
     encounter: EncounterConfig = Field(default_factory=EncounterConfig)
-    rewards: RewardConfig = Field(default_factory=RewardConfig,
-                                  description="Eq. 18-22 weights; d_collision and d_goal come from the scenario.")
-    free_speed_kn: float | None = Field(14.0, ge=0.0, description="Commanded speed of a caller-driven ship while no "
-                                                                  "TS is in its action area (§3.3.2); None: the "
-                                                                  "action's speed always applies.")
-    speed_authority: Literal["duty", "action_area"] = Field("duty", description="When the speed action of a "
-                                                             "caller-driven or learned ship applies: duty, while a "
-                                                             "TS in its action area sets it a duty to act (head-on, "
-                                                             "overtaking, giving way) or is in its domain, the "
-                                                             "speed held otherwise (Rule 17); action_area, while any "
-                                                             "TS is in its action area (§3.3.2 read alone).")
-    transit_autopilot: bool = Field(True, description="While no TS is in its action area and the track to the point "
-                                    "it steers for keeps route_sight_clearance_nm from land, a ship driven by a "
-                                    "trained policy (policy:PATH) is steered for that point by the autopilot: the "
-                                    "action area times collision avoidance (§2.2). A caller-driven ship always keeps "
-                                    "its rudder. Off: the policy's rudder always applies.")
-    contacts: bool = Field(False, description="Each radar line also reports the ship it sees, as ARPA tracking of a "
-                                              "radar target would: a ship flag and the ship's velocity relative "
-                                              "to the observer along and across the line (kn), after Eq. 16's "
-                                              "numbers. Off: the paper's observation (Eq. 14-16).")
-    episode_end: Literal["all", "own"] = Field("all", description="all: an environment's episode lasts until every "
-                                                                   "ship has ended; own: it ends with its own ship "
-                                                                   "(training, where the OS is the learner).")
-    goal_distance_cap_nm: float = Field(10.0, gt=0.0, description="The observed distance to the goal is capped "
-                                                                  "here, so every chart has the same observation box "
-                                                                  "and a policy moves between charts.")
+    rewards: RewardConfig = Field(
+        default_factory=RewardConfig, description="Eq. 18-22 weights; d_collision and d_goal come from the scenario."
+    )
+    free_speed_kn: float | None = Field(
+        14.0,
+        ge=0.0,
+        description="Commanded speed of a caller-driven ship while no "
+        "TS is in its action area (§3.3.2); None: the "
+        "action's speed always applies.",
+    )
+    speed_authority: Literal["duty", "action_area"] = Field(
+        "duty",
+        description="When the speed action of a "
+        "caller-driven or learned ship applies: duty, while a "
+        "TS in its action area sets it a duty to act (head-on, "
+        "overtaking, giving way) or is in its domain, the "
+        "speed held otherwise (Rule 17); action_area, while any "
+        "TS is in its action area (§3.3.2 read alone).",
+    )
+    transit_autopilot: bool = Field(
+        True,
+        description="While no TS is in its action area and the track to the point "
+        "it steers for keeps route_sight_clearance_nm from land, a ship driven by a "
+        "trained policy (policy:PATH) is steered for that point by the autopilot: the "
+        "action area times collision avoidance (§2.2). A caller-driven ship always keeps "
+        "its rudder. Off: the policy's rudder always applies.",
+    )
+    contacts: bool = Field(
+        False,
+        description="Each radar line also reports the ship it sees, as ARPA tracking of a "
+        "radar target would: a ship flag and the ship's velocity relative "
+        "to the observer along and across the line (kn), after Eq. 16's "
+        "numbers. Off: the paper's observation (Eq. 14-16).",
+    )
+    episode_end: Literal["all", "own"] = Field(
+        "all",
+        description="all: an environment's episode lasts until every "
+        "ship has ended; own: it ends with its own ship "
+        "(training, where the OS is the learner).",
+    )
+    goal_distance_cap_nm: float = Field(
+        10.0,
+        gt=0.0,
+        description="The observed distance to the goal is capped "
+        "here, so every chart has the same observation box "
+        "and a policy moves between charts.",
+    )
     waypoint_acceptance_nm: float = Field(0.2, gt=0.0, description="A route point within this is passed, nm.")
-    route_sight_clearance_nm: float = Field(0.2, gt=0.0, description="A route point is in sight (a ship's "
-                                            "waypoints_in_sight, the transit autopilot) when the straight track to "
-                                            "it keeps more than this from land, nm.")
+    route_sight_clearance_nm: float = Field(
+        0.2,
+        gt=0.0,
+        description="A route point is in sight (a ship's "
+        "waypoints_in_sight, the transit autopilot) when the straight track to "
+        "it keeps more than this from land, nm.",
+    )
     segment_cell_nm: float = Field(0.25, gt=0.0, description="Cell of the coastline segment grid, nm.")
     max_substep_s: float = Field(0.25, gt=0.0, le=0.5, description="Longest physics substep, s (Modelling 8).")
-    threads_min_envs: int = Field(32, ge=1, description="Batches of at least this many environments spread physics "
-                                                        "and radar over numba's threads (same numbers either way).")
+    threads_min_envs: int = Field(
+        32,
+        ge=1,
+        description="Batches of at least this many environments spread physics "
+        "and radar over numba's threads (same numbers either way).",
+    )
 
 
 def env_config(**overrides) -> EnvConfig:

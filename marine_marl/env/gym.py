@@ -15,8 +15,9 @@ from marine_marl.scenario import Scenario
 class MarineGymEnv(gym.Env):
     metadata = MarineParallelEnv.metadata
 
-    def __init__(self, scenario: Scenario | str | Path, agent: str | None = None, render_mode: str | None = None,
-                 **overrides):
+    def __init__(
+        self, scenario: Scenario | str | Path, agent: str | None = None, render_mode: str | None = None, **overrides
+    ):
         self.parallel = MarineParallelEnv(scenario, render_mode=render_mode, **overrides)
         self.agent = agent or self.parallel.scenario.own_ship.id
         if self.agent not in self.parallel.possible_agents:

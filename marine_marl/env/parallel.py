@@ -38,10 +38,14 @@ class MarineParallelEnv(ParallelEnv):
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         low, high = self.world.observation_bounds()
         self._obs_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
-        self._act_spaces = {a: spaces.Box(np.array([-self.world.max_rudder_deg[0, i], 0.0], np.float32),
-                                          np.array([self.world.max_rudder_deg[0, i], self.world.max_speed_kn[0, i]],
-                                                   np.float32), dtype=np.float32)
-                            for a, i in self._index.items()}
+        self._act_spaces = {
+            a: spaces.Box(
+                np.array([-self.world.max_rudder_deg[0, i], 0.0], np.float32),
+                np.array([self.world.max_rudder_deg[0, i], self.world.max_speed_kn[0, i]], np.float32),
+                dtype=np.float32,
+            )
+            for a, i in self._index.items()
+        }
         self.agents: list[str] = []
         self._renderer = None
 
@@ -76,9 +80,13 @@ class MarineParallelEnv(ParallelEnv):
         live, idx = list(self.agents), self._index
         obs = res.obs[0].astype(np.float32)
         total, term, trunc = res.rewards.total[0].tolist(), res.terminated[0].tolist(), res.truncated[0].tolist()
-        out = ({ag: obs[idx[ag]] for ag in live}, {ag: total[idx[ag]] for ag in live},
-               {ag: term[idx[ag]] for ag in live}, {ag: trunc[idx[ag]] for ag in live},
-               self._infos(live, res.rewards))
+        out = (
+            {ag: obs[idx[ag]] for ag in live},
+            {ag: total[idx[ag]] for ag in live},
+            {ag: term[idx[ag]] for ag in live},
+            {ag: trunc[idx[ag]] for ag in live},
+            self._infos(live, res.rewards),
+        )
         ended = res.ended[0].tolist()
         self.agents = [ag for ag in live if not ended[idx[ag]]]
         if self.render_mode == "human":
@@ -96,10 +104,16 @@ class MarineParallelEnv(ParallelEnv):
         infos = {}
         for agent in agents:
             i = self._index[agent]
-            info = {"outcome": Outcome.NAMES[outcome[i]], "in_action_area": n_area[i], "immediate_danger": danger[i],
-                    "encounters": {w.ids[0][j]: {"encounter": ENCOUNTER_NAMES[enc[i][j]],
-                                                 "compliance": COMPLIANCE_NAMES[comp[i][j]]}
-                                   for j, inside in enumerate(in_area[i]) if inside}}
+            info = {
+                "outcome": Outcome.NAMES[outcome[i]],
+                "in_action_area": n_area[i],
+                "immediate_danger": danger[i],
+                "encounters": {
+                    w.ids[0][j]: {"encounter": ENCOUNTER_NAMES[enc[i][j]], "compliance": COMPLIANCE_NAMES[comp[i][j]]}
+                    for j, inside in enumerate(in_area[i])
+                    if inside
+                },
+            }
             if terms is not None:
                 info["reward_terms"] = {k: v[i] for k, v in terms.items()}
             infos[agent] = info

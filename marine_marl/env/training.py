@@ -40,23 +40,43 @@ class TrainingWatersConfig(BaseModel):
     goal: GoalConfig = Field(default_factory=GoalConfig, description="Scope of the new goals (§4.2).")
     generator: GeneratorConfig = Field(default_factory=GeneratorConfig)
     env: EnvConfig = Field(default_factory=EnvConfig)
-    ts_arrival_s: float | None = Field(None, gt=0.0, description="None: the TSs are the generator's, placed once "
-                                       "to meet the OS on its first route (§4.2). A time (s): the TSs are traffic "
-                                       "that comes and goes (``World.ts_placer``), each offstage TS entering after "
-                                       "this long on average, on a collision course with the OS's present motion "
-                                       "(``meet_again``), and leaving once its encounter is over.")
-    chart_share: float = Field(0.0, ge=0.0, le=1.0, description="Share of the environments whose waters are "
-                               "windows of real shoreline from ``chart_waters`` (each env draws one) instead of "
-                               "generated waters (docs/model.md, \"Chart-derived training waters\").")
-    chart_waters: str = Field("maps/training", description="Folder of the chart-derived training windows "
-                              "(``index.json`` and a GeoJSON per window; ``maps/build_benchmark_waters.py "
-                              "--training``), relative to the working directory.")
-    open_share: float = Field(0.0, ge=0.0, le=1.0, description="Share of the environments (each drawn with this "
-                              "probability) whose waters are open water, the generator's box with no land, as in "
-                              "the Table 3 encounters (docs/model.md, \"Open-water training waters\").")
-    new_ships: bool = Field(False, description="Each episode starts from a fresh placement of the OS and its TSs "
-                            "in the env's waters (``place_ships``, drawn from the env's stream), instead of the "
-                            "same start, goal and TSs every episode (docs/model.md, \"Episode starts\").")
+    ts_arrival_s: float | None = Field(
+        None,
+        gt=0.0,
+        description="None: the TSs are the generator's, placed once "
+        "to meet the OS on its first route (§4.2). A time (s): the TSs are traffic "
+        "that comes and goes (``World.ts_placer``), each offstage TS entering after "
+        "this long on average, on a collision course with the OS's present motion "
+        "(``meet_again``), and leaving once its encounter is over.",
+    )
+    chart_share: float = Field(
+        0.0,
+        ge=0.0,
+        le=1.0,
+        description="Share of the environments whose waters are "
+        "windows of real shoreline from ``chart_waters`` (each env draws one) instead of "
+        'generated waters (docs/model.md, "Chart-derived training waters").',
+    )
+    chart_waters: str = Field(
+        "maps/training",
+        description="Folder of the chart-derived training windows "
+        "(``index.json`` and a GeoJSON per window; ``maps/build_benchmark_waters.py "
+        "--training``), relative to the working directory.",
+    )
+    open_share: float = Field(
+        0.0,
+        ge=0.0,
+        le=1.0,
+        description="Share of the environments (each drawn with this "
+        "probability) whose waters are open water, the generator's box with no land, as in "
+        'the Table 3 encounters (docs/model.md, "Open-water training waters").',
+    )
+    new_ships: bool = Field(
+        False,
+        description="Each episode starts from a fresh placement of the OS and its TSs "
+        "in the env's waters (``place_ships``, drawn from the env's stream), instead of the "
+        'same start, goal and TSs every episode (docs/model.md, "Episode starts").',
+    )
 
 
 def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
@@ -94,16 +114,24 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
             if w.rng[b].random() >= enter_p:
                 return None
             own = w.own[b]
-            return meet_again(charts[chart_id[b]], w.rng[b], w.pos[b, own], w.heading[b, own], w.d_goal[b, own],
-                              _traffic(w, b, i), cfg.generator)
+            return meet_again(
+                charts[chart_id[b]],
+                w.rng[b],
+                w.pos[b, own],
+                w.heading[b, own],
+                w.d_goal[b, own],
+                _traffic(w, b, i),
+                cfg.generator,
+            )
 
         env.world.ts_placer = placer
     if cfg.new_ships:
 
         def ship_placer(b, w):
             try:
-                return place_ships(charts[chart_id[b]], int(w.rng[b].integers(2**31)), int(counts[b]), "train",
-                                   cfg.generator).ships
+                return place_ships(
+                    charts[chart_id[b]], int(w.rng[b].integers(2**31)), int(counts[b]), "train", cfg.generator
+                ).ships
             except GenerationError:  # rare: keep the placement the env had
                 return None
 
@@ -118,8 +146,9 @@ def _chart_windows(folder: str) -> list[tuple[Path, tuple[float, float]]]:
         waters = json.loads(index.read_text())["waters"]
         return [(Path(folder) / f"{w['name']}.geojson", (w["origin"]["lat"], w["origin"]["lon"])) for w in waters]
     except (OSError, ValueError, KeyError, TypeError) as e:
-        raise InputError(f"cannot read the chart-derived training windows: {e}", file=str(index),
-                         key="waters.chart_waters") from None
+        raise InputError(
+            f"cannot read the chart-derived training windows: {e}", file=str(index), key="waters.chart_waters"
+        ) from None
 
 
 def _traffic(w, b: int, i: int) -> list:

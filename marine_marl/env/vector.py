@@ -61,12 +61,20 @@ class OwnShipVecEnv:
         collided = np.isin(outcome, (Outcome.COLLISION, Outcome.GROUNDING))
         # success: the own ship reached its goal (or, in training waters, at least one goal) and did not collide
         success = ~collided & ((outcome == Outcome.GOAL) | (self._own(w.goals_reached) > 0))
-        info = {"episode_return": np.where(ended, self._return, nan),
-                "episode_length": np.where(ended, self._length, 0),
-                "success": np.where(ended, success.astype(float), nan),
-                "collision": np.where(ended, collided.astype(float), nan),
-                "goals_reached": np.where(ended, self._own(w.goals_reached), 0)}
+        info = {
+            "episode_return": np.where(ended, self._return, nan),
+            "episode_length": np.where(ended, self._length, 0),
+            "success": np.where(ended, success.astype(float), nan),
+            "collision": np.where(ended, collided.astype(float), nan),
+            "goals_reached": np.where(ended, self._own(w.goals_reached), 0),
+        }
         self._return[ended] = 0.0
         self._length[ended] = 0
-        return (self._own(res.obs).astype(np.float32), reward.astype(np.float32), terminated, truncated, res.reset,
-                info)
+        return (
+            self._own(res.obs).astype(np.float32),
+            reward.astype(np.float32),
+            terminated,
+            truncated,
+            res.reset,
+            info,
+        )

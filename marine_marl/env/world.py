@@ -95,8 +95,11 @@ class World:
         self.reward_cfg = cfg.rewards.model_copy(update={"d_collision_nm": d_col.pop(), "d_goal_nm": d_goal.pop()})
         c = self.reward_cfg.land_clearance_nm
         if 0.0 < c <= self.reward_cfg.d_collision_nm:  # the penalty grows from c to d_collision, so c must lie beyond
-            raise InputError(f"{c} nm must exceed the collision distance ({self.reward_cfg.d_collision_nm} nm), or be "
-                             "0 (off)", file=self.scenarios[0].name, key="rewards.land_clearance_nm")
+            raise InputError(
+                f"{c} nm must exceed the collision distance ({self.reward_cfg.d_collision_nm} nm), or be 0 (off)",
+                file=self.scenarios[0].name,
+                key="rewards.land_clearance_nm",
+            )
         self.n_lines = cfg.radar.n_lines
         self.bearings = cfg.radar.bearings()
 
@@ -168,8 +171,7 @@ class World:
             self._seed = int(seed)
         B, N = self.n_envs, self.n_ships
         seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(self._seed).spawn(B)]
-        self.weather = np.vstack([weather_array(sc.disturbances, 1, seed=sd)
-                                  for sc, sd in zip(self.scenarios, seeds)])
+        self.weather = np.vstack([weather_array(sc.disturbances, 1, seed=sd) for sc, sd in zip(self.scenarios, seeds)])
         self.state = ShipState.create(B, N)  # filled in by _restart
         self.t = 0.0
         self.steps = np.zeros(B, np.int64)
@@ -204,8 +206,13 @@ class World:
                 if ships is not None:
                     self._place(b, ships)
         self.state.data[envs] = ShipState.create(
-            int(envs.sum()), self.n_ships, x=self.start[envs, :, 0] * NM, y=self.start[envs, :, 1] * NM,
-            psi=wrap_pi(self.start_heading[envs]), u=kn_to_ms(self.start_speed_kn[envs])).data
+            int(envs.sum()),
+            self.n_ships,
+            x=self.start[envs, :, 0] * NM,
+            y=self.start[envs, :, 1] * NM,
+            psi=wrap_pi(self.start_heading[envs]),
+            u=kn_to_ms(self.start_speed_kn[envs]),
+        ).data
         self.steps[envs] = 0
         self.goal_steps[envs] = 0
         self.goals_reached[envs] = 0
@@ -224,8 +231,9 @@ class World:
         for controller, _ in self.controllers:
             controller.reset((self.n_envs, self.n_ships), envs)
 
-    def step(self, actions: np.ndarray | None = None, driven: np.ndarray | None = None,
-             autoreset: bool = False) -> StepResult:
+    def step(
+        self, actions: np.ndarray | None = None, driven: np.ndarray | None = None, autoreset: bool = False
+    ) -> StepResult:
         """Advance every environment by one decision interval.
 
         ``actions`` (B, N, 2) [rudder deg, speed kn] for the ships marked in ``driven`` (B, N); out-of-box values are
@@ -270,8 +278,17 @@ class World:
         self.command = np.where(self.active[..., None], command, self.command)
         self.on_autopilot = on_autopilot
 
-        dynamics_step(self.state, self.params, np.radians(self.command[..., 0]), kn_to_ms(self.command[..., 1]),
-                      self.t, self.dt_s, self.weather, self.cfg.max_substep_s, parallel=self._threads)
+        dynamics_step(
+            self.state,
+            self.params,
+            np.radians(self.command[..., 0]),
+            kn_to_ms(self.command[..., 1]),
+            self.t,
+            self.dt_s,
+            self.weather,
+            self.cfg.max_substep_s,
+            parallel=self._threads,
+        )
         self.t += self.dt_s
         self.steps += 1
         self.goal_steps += 1
@@ -292,26 +309,47 @@ class World:
         ve, vn = ground_velocity(self.state, self.weather)
         self.vel_kn = np.stack([ve, vn], axis=-1) / KN
         self.sog_kn = np.hypot(ve, vn) / KN
-        self.radar, self.radar_hit, self.radar_ship = cast_radar(self.grid, self.chart_id, self.pos, self.heading,
-                                                                 self.active, cfg.radar, parallel=self._threads)
+        self.radar, self.radar_hit, self.radar_ship = cast_radar(
+            self.grid, self.chart_id, self.pos, self.heading, self.active, cfg.radar, parallel=self._threads
+        )
         self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
-        self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active,
-                                                  max(2.0 * self.reward_cfg.d_collision_nm,
-                                                      self.reward_cfg.land_clearance_nm))
+        self.land_nm = self.grid.nearest_distance(
+            self.chart_id,
+            self.pos,
+            self.active,
+            max(2.0 * self.reward_cfg.d_collision_nm, self.reward_cfg.land_clearance_nm),
+        )
         self.course = self._course()
-        assess_encounters(self.pos, self.vel_kn, self.course, self.active, self.domain,
-                          self.enc_state, cfg.encounter, cfg.action_area, out=self.report)
+        assess_encounters(
+            self.pos,
+            self.vel_kn,
+            self.course,
+            self.active,
+            self.domain,
+            self.enc_state,
+            cfg.encounter,
+            cfg.action_area,
+            out=self.report,
+        )
         # route following: a route point within the acceptance circle is passed, the next one steered for
         if self.route.shape[2] > 1:
             target = self.target
-            passed = (np.hypot(target[..., 0] - self.pos[..., 0], target[..., 1] - self.pos[..., 1])
-                      < cfg.waypoint_acceptance_nm) & (self.route_idx < self.route_len - 1)
+            passed = (
+                np.hypot(target[..., 0] - self.pos[..., 0], target[..., 1] - self.pos[..., 1])
+                < cfg.waypoint_acceptance_nm
+            ) & (self.route_idx < self.route_len - 1)
             self.leg_start = np.where(passed[..., None], target, self.leg_start)
             self.route_idx = self.route_idx + passed
             if self.in_sight.any():  # a later route point in sight is steered for at once
-                ahead = self.grid.farthest_in_sight(self.chart_id, self.pos, self.route, self.route_idx,
-                                                    self.route_len, self.active & self.in_sight,
-                                                    cfg.route_sight_clearance_nm)
+                ahead = self.grid.farthest_in_sight(
+                    self.chart_id,
+                    self.pos,
+                    self.route,
+                    self.route_idx,
+                    self.route_len,
+                    self.active & self.in_sight,
+                    cfg.route_sight_clearance_nm,
+                )
                 skipped = ahead > self.route_idx
                 self.leg_start = np.where(skipped[..., None], self.pos, self.leg_start)
                 self.route_idx = ahead
@@ -329,9 +367,19 @@ class World:
         hit_ship = was_active & (ship_nm <= d_col)
         grounded = was_active & (self.land_nm <= d_col) & ~hit_ship
         reached = was_active & (self.d_goal <= self.reward_cfg.d_goal_nm) & ~hit_ship & ~grounded
-        rewards = compute_rewards(np.minimum(ship_nm, self.land_nm), self.land_nm, self.d_to_go, self.prev_d_to_go,
-                                  self.goal_steps, self.radar, self.domain, self.report.compliance, was_active,
-                                  self.heading_error, self.reward_cfg)
+        rewards = compute_rewards(
+            np.minimum(ship_nm, self.land_nm),
+            self.land_nm,
+            self.d_to_go,
+            self.prev_d_to_go,
+            self.goal_steps,
+            self.radar,
+            self.domain,
+            self.report.compliance,
+            was_active,
+            self.heading_error,
+            self.reward_cfg,
+        )
         leaving = None
         if self.ts_placer is not None:
             leaving = was_active & ~self._is_own & ~hit_ship & ~grounded & (reached | self._traffic_done())
@@ -410,8 +458,9 @@ class World:
         k = max(self.route.shape[2], *(len(s.route) for s in ships))
         if k > self.route.shape[2]:  # a longer route than any so far: every route padded with its goal
             grow = ((0, 0), (0, 0), (0, k - self.route.shape[2]), (0, 0))
-            self.route, self._scenario_route = (np.pad(r, grow, mode="edge")
-                                                for r in (self.route, self._scenario_route))
+            self.route, self._scenario_route = (
+                np.pad(r, grow, mode="edge") for r in (self.route, self._scenario_route)
+            )
         for i in range(self.n_ships):
             s = ships[min(i, n - 1)]
             self.start[b, i] = s.start
@@ -463,8 +512,9 @@ class World:
         """(B, N) deg: the autopilot's rudder toward the point each ship steers for."""
         if self._autopilot is None:
             self._autopilot = Autopilot(self.vessels)
-        return self._autopilot.rudder_deg(self.heading, self.heading + self.heading_error, self.sog_kn,
-                                          self.max_rudder_deg, self.dt_s)
+        return self._autopilot.rudder_deg(
+            self.heading, self.heading + self.heading_error, self.sog_kn, self.max_rudder_deg, self.dt_s
+        )
 
     def observations(self, contacts: bool | None = None) -> np.ndarray:
         """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D];
@@ -473,12 +523,12 @@ class World:
         contacts = self._contacts(contacts)
         obs = np.empty((self.n_envs, self.n_ships, n + N_OS_STATE + (3 * n if contacts else 0)))
         obs[..., :n] = self.radar
-        obs[..., n:n + 2] = self.command
+        obs[..., n : n + 2] = self.command
         obs[..., n + 2] = np.degrees(self.heading_error)
         obs[..., n + 3] = np.minimum(self.d_target, self.cfg.goal_distance_cap_nm)
         obs[..., n + 4] = self.collided
         if contacts:
-            obs[..., n + N_OS_STATE:] = self.radar_contacts()
+            obs[..., n + N_OS_STATE :] = self.radar_contacts()
         return obs
 
     def _contacts(self, contacts: bool | None) -> bool:
@@ -540,13 +590,14 @@ class World:
         low, high = self.observation_bounds(contacts)
         r, v = float(self.max_rudder_deg.min()), float(self.max_speed_kn.min())
         name = CONTACTS_LAYOUT if contacts else OBS_LAYOUT
-        return Layout(f"{name}:{self.n_lines}", len(low), 2, tuple(low.tolist()), tuple(high.tolist()),
-                      (-r, 0.0), (r, v))
+        return Layout(
+            f"{name}:{self.n_lines}", len(low), 2, tuple(low.tolist()), tuple(high.tolist()), (-r, 0.0), (r, v)
+        )
 
     def _policy(self, spec: str, mask: np.ndarray):
         from marine_marl.controllers.policy import PolicyController
 
-        path = Path(spec[len(POLICY_PREFIX):])
+        path = Path(spec[len(POLICY_PREFIX) :])
         if not path.is_absolute() and not path.is_file():
             b = int(np.argwhere(mask)[0][0])
             path = self.scenarios[b]._base_dir / path
@@ -555,9 +606,21 @@ class World:
         return controller
 
     def view(self) -> ShipView:
-        return ShipView(dt_s=self.dt_s, pos=self.pos, heading=self.heading, yaw_rate=self.state.r,
-                        speed_kn=ms_to_kn(self.state.u), target=self.target, leg_start=self.leg_start,
-                        hold_heading=self.hold_heading, hold_speed_kn=self.hold_speed_kn,
-                        max_rudder_deg=self.max_rudder_deg, max_speed_kn=self.max_speed_kn, active=self.active,
-                        radar_nm=self.radar, encounters=self.report, encounter=self.enc_state.encounter,
-                        observation=self.observations(self._view_contacts) if self.learned.any() else None)
+        return ShipView(
+            dt_s=self.dt_s,
+            pos=self.pos,
+            heading=self.heading,
+            yaw_rate=self.state.r,
+            speed_kn=ms_to_kn(self.state.u),
+            target=self.target,
+            leg_start=self.leg_start,
+            hold_heading=self.hold_heading,
+            hold_speed_kn=self.hold_speed_kn,
+            max_rudder_deg=self.max_rudder_deg,
+            max_speed_kn=self.max_speed_kn,
+            active=self.active,
+            radar_nm=self.radar,
+            encounters=self.report,
+            encounter=self.enc_state.encounter,
+            observation=self.observations(self._view_contacts) if self.learned.any() else None,
+        )

@@ -15,8 +15,9 @@ from marine_marl.scenario import Scenario
 from marine_marl.sensing.encounter import Compliance
 
 
-def run_batch(scenarios: Sequence[Scenario], controller: str, seed: int = 0,
-              config: EnvConfig | None = None) -> list[dict]:
+def run_batch(
+    scenarios: Sequence[Scenario], controller: str, seed: int = 0, config: EnvConfig | None = None
+) -> list[dict]:
     """One episode per scenario, the own ship ("os") run by ``controller``, every TS by its own controller; the
     episode is the own ship's. Per episode: outcome, time (s), the closest approach to any TS (nm), and the share of
     the own ship's judged encounter-steps that complied (None when it met no TS in its action area)."""
@@ -39,7 +40,14 @@ def run_batch(scenarios: Sequence[Scenario], controller: str, seed: int = 0,
         judged += sailing * np.sum((comp == Compliance.COMPLIANT) | (comp == Compliance.VIOLATION), axis=1)
         end_t = np.where(sailing, world.steps * world.dt_s, end_t)
     outcome = world.outcome[rows, own]
-    return [{"scenario": sc.name, "n_ts": len(sc.ships) - 1, "outcome": Outcome.NAMES[outcome[b]],
-             "time_s": float(end_t[b]), "min_cpa_nm": float(min_cpa[b]) if np.isfinite(min_cpa[b]) else None,
-             "colregs_compliance": float(compliant[b] / judged[b]) if judged[b] else None}
-            for b, sc in enumerate(scenarios)]
+    return [
+        {
+            "scenario": sc.name,
+            "n_ts": len(sc.ships) - 1,
+            "outcome": Outcome.NAMES[outcome[b]],
+            "time_s": float(end_t[b]),
+            "min_cpa_nm": float(min_cpa[b]) if np.isfinite(min_cpa[b]) else None,
+            "colregs_compliance": float(compliant[b] / judged[b]) if judged[b] else None,
+        }
+        for b, sc in enumerate(scenarios)
+    ]

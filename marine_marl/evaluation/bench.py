@@ -66,23 +66,27 @@ def bench_dynamics(min_time_s: float = 2.0) -> list[dict]:
         us_per_ship = 1e6 / (steps_per_s * ships)
         meets = us_per_ship < DYNAMICS_TARGET_US if ships >= 1024 else None
         case = f"{ships} ship{'s' if ships > 1 else ''} ({n_envs} envs x {n_ships}), {weather_name}"
-        summary = (f"{case:<38s} {steps_per_s * ships * n_sub / 1e6:6.2f} M ship-substeps/s  {us_per_ship:6.2f} µs "
-                   f"per ship per {DECISION_DT_S:g} s step ({n_sub} x {DECISION_DT_S / n_sub:g} s)")
+        summary = (
+            f"{case:<38s} {steps_per_s * ships * n_sub / 1e6:6.2f} M ship-substeps/s  {us_per_ship:6.2f} µs "
+            f"per ship per {DECISION_DT_S:g} s step ({n_sub} x {DECISION_DT_S / n_sub:g} s)"
+        )
         if meets is not None:
             summary += f"  target < {DYNAMICS_TARGET_US:g} µs: {'met' if meets else 'NOT met'}"
-        rows.append({
-            "benchmark": "dynamics",
-            "case": case,
-            "ships": ships,
-            "substeps_per_decision": n_sub,
-            "substep_s": DECISION_DT_S / n_sub,
-            "max_substep_s": MAX_SUBSTEP_S,
-            "ship_substeps_per_s": steps_per_s * ships * n_sub,
-            "us_per_ship_per_decision_step": us_per_ship,
-            "target_us": DYNAMICS_TARGET_US if meets is not None else None,
-            "meets_target": meets,
-            "summary": summary,
-        })
+        rows.append(
+            {
+                "benchmark": "dynamics",
+                "case": case,
+                "ships": ships,
+                "substeps_per_decision": n_sub,
+                "substep_s": DECISION_DT_S / n_sub,
+                "max_substep_s": MAX_SUBSTEP_S,
+                "ship_substeps_per_s": steps_per_s * ships * n_sub,
+                "us_per_ship_per_decision_step": us_per_ship,
+                "target_us": DYNAMICS_TARGET_US if meets is not None else None,
+                "meets_target": meets,
+                "summary": summary,
+            }
+        )
     return rows
 
 
@@ -92,10 +96,18 @@ BATCHED_TARGET = 100_000  # agent-steps/s through the batched core, 256 environm
 
 
 def _env_row(case, agent_steps_per_s, target, **extra) -> dict:
-    summary = f"{case:<46s} {agent_steps_per_s:10,.0f} agent-steps/s  target {target:,}: " + \
-              ("met" if agent_steps_per_s >= target else "NOT met")
-    return {"benchmark": "env", "case": case, "agent_steps_per_s": agent_steps_per_s, "target": target,
-            "meets_target": agent_steps_per_s >= target, "summary": summary, **extra}
+    summary = f"{case:<46s} {agent_steps_per_s:10,.0f} agent-steps/s  target {target:,}: " + (
+        "met" if agent_steps_per_s >= target else "NOT met"
+    )
+    return {
+        "benchmark": "env",
+        "case": case,
+        "agent_steps_per_s": agent_steps_per_s,
+        "target": target,
+        "meets_target": agent_steps_per_s >= target,
+        "summary": summary,
+        **extra,
+    }
 
 
 def bench_env(min_time_s: float = 2.0) -> list[dict]:
@@ -122,8 +134,11 @@ def bench_env(min_time_s: float = 2.0) -> list[dict]:
         env.step(actions)
         count[0] += len(actions)
 
-    rows = [_env_row(f"ParallelEnv, {len(sc.ships)} ships, 1 env", _agent_rate(parallel_step, count, min_time_s),
-                     PARALLEL_TARGET)]
+    rows = [
+        _env_row(
+            f"ParallelEnv, {len(sc.ships)} ships, 1 env", _agent_rate(parallel_step, count, min_time_s), PARALLEL_TARGET
+        )
+    ]
 
     n_envs = 256
     world = World([sc] * n_envs)
@@ -136,8 +151,13 @@ def bench_env(min_time_s: float = 2.0) -> list[dict]:
         count[0] += int(world.active.sum())
         world.step(actions, driven, autoreset=True)
 
-    rows.append(_env_row(f"batched core, {len(sc.ships)} ships x {n_envs} envs",
-                         _agent_rate(batched_step, count, min_time_s), BATCHED_TARGET))
+    rows.append(
+        _env_row(
+            f"batched core, {len(sc.ships)} ships x {n_envs} envs",
+            _agent_rate(batched_step, count, min_time_s),
+            BATCHED_TARGET,
+        )
+    )
     return rows
 
 
@@ -169,10 +189,19 @@ def bench_train(min_time_s: float = 2.0) -> list[dict]:
         ppo.iterate()
     rate = (ppo.env_steps - before) / (time.perf_counter() - t0)
     case = f"PPO-GRU training, {env.n_envs} training waters"
-    summary = f"{case:<46s} {rate:10,.0f} env-steps/s    target {TRAIN_TARGET:,}: " + \
-              ("met" if rate >= TRAIN_TARGET else "NOT met")
-    return [{"benchmark": "train", "case": case, "env_steps_per_s": rate, "target": TRAIN_TARGET,
-             "meets_target": rate >= TRAIN_TARGET, "summary": summary}]
+    summary = f"{case:<46s} {rate:10,.0f} env-steps/s    target {TRAIN_TARGET:,}: " + (
+        "met" if rate >= TRAIN_TARGET else "NOT met"
+    )
+    return [
+        {
+            "benchmark": "train",
+            "case": case,
+            "env_steps_per_s": rate,
+            "target": TRAIN_TARGET,
+            "meets_target": rate >= TRAIN_TARGET,
+            "summary": summary,
+        }
+    ]
 
 
 def bench_learner_only(min_time_s: float = 2.0) -> list[dict]:

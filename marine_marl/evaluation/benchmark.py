@@ -15,13 +15,32 @@ from pathlib import Path
 import numpy as np
 
 # Table 7's algorithms and VO, each as the own ship's controller
-ALGORITHMS = {"ddpg": "policy:policies/ddpg.pt", "ppo": "policy:policies/ppo_mlp.pt",
-              "ppo-lstm": "policy:policies/ppo_lstm.pt", "ppo-gru": "policy:policies/ppo_gru.pt",
-              "dwa": "dwa", "apf": "apf", "vo": "vo"}
-LABELS = {"ddpg": "DDPG", "ppo": "PPO", "ppo-lstm": "PPO-LSTM", "ppo-gru": "PPO-GRU", "dwa": "DWA", "apf": "APF",
-          "vo": "VO"}
-PAPER_TABLE7 = {"ddpg": (45, 34, 22), "ppo": (49, 40, 37), "ppo-lstm": (50, 45, 41), "ppo-gru": (50, 49, 45),
-                "dwa": (41, 21, 8), "apf": (40, 17, 11)}  # successes of 50 with 2, 4, 6 TSs
+ALGORITHMS = {
+    "ddpg": "policy:policies/ddpg.pt",
+    "ppo": "policy:policies/ppo_mlp.pt",
+    "ppo-lstm": "policy:policies/ppo_lstm.pt",
+    "ppo-gru": "policy:policies/ppo_gru.pt",
+    "dwa": "dwa",
+    "apf": "apf",
+    "vo": "vo",
+}
+LABELS = {
+    "ddpg": "DDPG",
+    "ppo": "PPO",
+    "ppo-lstm": "PPO-LSTM",
+    "ppo-gru": "PPO-GRU",
+    "dwa": "DWA",
+    "apf": "APF",
+    "vo": "VO",
+}
+PAPER_TABLE7 = {
+    "ddpg": (45, 34, 22),
+    "ppo": (49, 40, 37),
+    "ppo-lstm": (50, 45, 41),
+    "ppo-gru": (50, 49, 45),
+    "dwa": (41, 21, 8),
+    "apf": (40, 17, 11),
+}  # successes of 50 with 2, 4, 6 TSs
 
 
 def _job(args) -> list[dict]:
@@ -33,12 +52,22 @@ def _job(args) -> list[dict]:
     spec = controller
     if spec.startswith("policy:") and not Path(spec[7:]).is_absolute():
         spec = f"policy:{Path(root) / spec[7:]}"
-    return [{"algo": algo, **r} for r in run_batch([load_scenario(p) for p in paths], spec,
-                                                  config=EnvConfig.model_validate(env))]
+    return [
+        {"algo": algo, **r}
+        for r in run_batch([load_scenario(p) for p in paths], spec, config=EnvConfig.model_validate(env))
+    ]
 
 
-def run_benchmark(scenario_paths: list[Path], algos: list[str], out_dir, workers: int = 2, chunk: int = 10,
-                  root: Path | None = None, progress=None, config=None) -> list[dict]:
+def run_benchmark(
+    scenario_paths: list[Path],
+    algos: list[str],
+    out_dir,
+    workers: int = 2,
+    chunk: int = 10,
+    root: Path | None = None,
+    progress=None,
+    config=None,
+) -> list[dict]:
     """Every algorithm on every scenario, in an env of ``config`` (an EnvConfig; None: the defaults); returns all
     episode records (finished jobs are read back, not rerun: OUT/env.json records the config they ran under, and
     another config in the same OUT is an error)."""
@@ -51,8 +80,10 @@ def run_benchmark(scenario_paths: list[Path], algos: list[str], out_dir, workers
     env = (config or EnvConfig()).model_dump(mode="json")
     env_file = out / "env.json"
     if env_file.is_file() and json.loads(env_file.read_text()) != env:
-        raise InputError("this results folder holds episodes run under another environment config; use another "
-                         "--out", file=str(env_file))
+        raise InputError(
+            "this results folder holds episodes run under another environment config; use another --out",
+            file=str(env_file),
+        )
     env_file.write_text(json.dumps(env, indent=2) + "\n")
     root = Path(root or Path.cwd())
     by_count: dict[int, list[Path]] = {}
@@ -66,11 +97,12 @@ def run_benchmark(scenario_paths: list[Path], algos: list[str], out_dir, workers
                 if done.is_file():
                     results[done] = json.loads(done.read_text())
                     if progress:
-                        progress(len(paths[k:k + chunk]))
+                        progress(len(paths[k : k + chunk]))
                 else:
                     results[done] = None  # filled in below, in its place
-                    jobs.append((done, (algo, ALGORITHMS[algo], [str(p) for p in paths[k:k + chunk]], str(root),
-                                        env)))
+                    jobs.append(
+                        (done, (algo, ALGORITHMS[algo], [str(p) for p in paths[k : k + chunk]], str(root), env))
+                    )
     if jobs:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
             for (done, _), recs in zip(jobs, pool.map(_job, [a for _, a in jobs])):
@@ -94,11 +126,14 @@ def summarise(records: list[dict]) -> dict:
             comp = [r["colregs_compliance"] for r in rs if r["colregs_compliance"] is not None]
             cpa = [r["min_cpa_nm"] for r in rs if r["min_cpa_nm"] is not None]
             table.setdefault(algo, {})[n_ts] = {
-                "episodes": n, "successes": len(goal), "success_rate": len(goal) / n,
+                "episodes": n,
+                "successes": len(goal),
+                "success_rate": len(goal) / n,
                 **{f"{e}_rate": sum(r["outcome"] == e for r in rs) / n for e in ("collision", "grounding", "timeout")},
                 "mean_time_to_goal_s": float(np.mean([r["time_s"] for r in goal])) if goal else None,
                 "colregs_compliance": float(np.mean(comp)) if comp else None,
-                "min_cpa_nm": float(np.min(cpa)) if cpa else None}
+                "min_cpa_nm": float(np.min(cpa)) if cpa else None,
+            }
     return table
 
 
@@ -106,21 +141,29 @@ def table7_markdown(table: dict) -> str:
     """Table 7's layout (successes/rate per TS count and algorithm), then the other measures."""
     algos = list(table)
     counts = sorted({n for t in table.values() for n in t})
-    lines = ["| TS number | " + " | ".join(LABELS.get(a, a) for a in algos) + " |",
-             "|---|" + "---|" * len(algos)]
+    lines = ["| TS number | " + " | ".join(LABELS.get(a, a) for a in algos) + " |", "|---|" + "---|" * len(algos)]
     for n in counts:
-        cells = [f"{table[a][n]['successes']}/{table[a][n]['success_rate']:.2f}" if n in table[a] else "—"
-                 for a in algos]
+        cells = [
+            f"{table[a][n]['successes']}/{table[a][n]['success_rate']:.2f}" if n in table[a] else "—" for a in algos
+        ]
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
-    lines += ["", "| algorithm | TSs | collision | grounding | timeout | mean time to goal (s) | COLREGs compliance | "
-              "min CPA (nm) |", "|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "| algorithm | TSs | collision | grounding | timeout | mean time to goal (s) | COLREGs compliance | "
+        "min CPA (nm) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for a in algos:
         for n, s in table[a].items():
+
             def fmt(v, spec):
                 return "—" if v is None else format(v, spec)
-            lines.append(f"| {LABELS.get(a, a)} | {n} | {s['collision_rate']:.2f} | {s['grounding_rate']:.2f} | "
-                         f"{s['timeout_rate']:.2f} | {fmt(s['mean_time_to_goal_s'], '.0f')} | "
-                         f"{fmt(s['colregs_compliance'], '.2f')} | {fmt(s['min_cpa_nm'], '.3f')} |")
+
+            lines.append(
+                f"| {LABELS.get(a, a)} | {n} | {s['collision_rate']:.2f} | {s['grounding_rate']:.2f} | "
+                f"{s['timeout_rate']:.2f} | {fmt(s['mean_time_to_goal_s'], '.0f')} | "
+                f"{fmt(s['colregs_compliance'], '.2f')} | {fmt(s['min_cpa_nm'], '.3f')} |"
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -132,8 +175,17 @@ def write_results(table: dict, out_dir) -> None:
     (out / "table7.json").write_text(json.dumps(table, indent=2) + "\n")
     with open(out / "table7.csv", "w", newline="") as f:
         w = csv.writer(f)
-        keys = ["episodes", "successes", "success_rate", "collision_rate", "grounding_rate", "timeout_rate",
-                "mean_time_to_goal_s", "colregs_compliance", "min_cpa_nm"]
+        keys = [
+            "episodes",
+            "successes",
+            "success_rate",
+            "collision_rate",
+            "grounding_rate",
+            "timeout_rate",
+            "mean_time_to_goal_s",
+            "colregs_compliance",
+            "min_cpa_nm",
+        ]
         w.writerow(["algorithm", "n_ts", *keys])
         for a, t in table.items():
             for n, s in t.items():

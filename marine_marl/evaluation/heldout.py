@@ -21,9 +21,18 @@ def heldout_scenarios(n_waters: int, n_ts: int, seed0: int = 0, purpose: Purpose
     return [generate_scenario(seed0 + i, n_ts, purpose) for i in range(n_waters)]
 
 
-def evaluate_heldout(controller: str, n_waters: int = 100, ts_counts=(2, 4, 6), seed0: int = 0, seed: int = 0,
-                     config: EnvConfig | None = None, purpose: Purpose = "eval") -> dict:
+def evaluate_heldout(
+    controller: str,
+    n_waters: int = 100,
+    ts_counts=(2, 4, 6),
+    seed0: int = 0,
+    seed: int = 0,
+    config: EnvConfig | None = None,
+    purpose: Purpose = "eval",
+) -> dict:
     """Per TS count: how the own ship's episodes ended (goal, collision, grounding, timeout) over ``n_waters``
     generated waters (``heldout_scenarios``), with the own ship run by ``controller``."""
-    return {n_ts: tally(run_batch(heldout_scenarios(n_waters, n_ts, seed0, purpose), controller, seed, config))
-            for n_ts in ts_counts}
+    return {
+        n_ts: tally(run_batch(heldout_scenarios(n_waters, n_ts, seed0, purpose), controller, seed, config))
+        for n_ts in ts_counts
+    }

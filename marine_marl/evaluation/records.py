@@ -20,17 +20,29 @@ def write_trajectory_csv(ep: Episode, path: Path) -> None:
     proj = ep.scenario.chart().projection
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["t", "ship", "x", "y", "lat", "lon", "heading", "speed", "rudder", "rudder_cmd", "speed_cmd",
-                    "autopilot"])
+        w.writerow(
+            ["t", "ship", "x", "y", "lat", "lon", "heading", "speed", "rudder", "rudder_cmd", "speed_cmd", "autopilot"]
+        )
         for i, sid in enumerate(ep.ids):
             k = _sailing(ep, i)
             lon, lat = proj.to_lonlat(ep.pos[k, i, 0], ep.pos[k, i, 1])
             for n, kk in enumerate(k):
-                w.writerow([f"{ep.t[kk]:g}", sid, f"{ep.pos[kk, i, 0]:.6f}", f"{ep.pos[kk, i, 1]:.6f}",
-                            f"{lat[n]:.7f}", f"{lon[n]:.7f}", f"{ep.heading_deg[kk, i]:.3f}",
-                            f"{ep.speed_kn[kk, i]:.4f}", f"{ep.rudder_deg[kk, i]:.4f}",
-                            f"{ep.command[kk, i, 0]:.4f}", f"{ep.command[kk, i, 1]:.4f}",
-                            int(ep.on_autopilot[kk, i])])
+                w.writerow(
+                    [
+                        f"{ep.t[kk]:g}",
+                        sid,
+                        f"{ep.pos[kk, i, 0]:.6f}",
+                        f"{ep.pos[kk, i, 1]:.6f}",
+                        f"{lat[n]:.7f}",
+                        f"{lon[n]:.7f}",
+                        f"{ep.heading_deg[kk, i]:.3f}",
+                        f"{ep.speed_kn[kk, i]:.4f}",
+                        f"{ep.rudder_deg[kk, i]:.4f}",
+                        f"{ep.command[kk, i, 0]:.4f}",
+                        f"{ep.command[kk, i, 1]:.4f}",
+                        int(ep.on_autopilot[kk, i]),
+                    ]
+                )
 
 
 def trajectory_geojson(ep: Episode, metrics: dict) -> dict:
@@ -43,10 +55,18 @@ def trajectory_geojson(ep: Episode, metrics: dict) -> dict:
         coords = np.round(np.column_stack([lon, lat]), 7).tolist()
         if len(coords) == 1:
             coords = coords * 2  # a LineString needs two positions
-        features.append({"type": "Feature",
-                         "properties": {"id": sid, "role": metrics["ships"][sid]["role"],
-                                        "outcome": metrics["ships"][sid]["outcome"], "t_s": ep.t[k].tolist()},
-                         "geometry": {"type": "LineString", "coordinates": coords}})
+        features.append(
+            {
+                "type": "Feature",
+                "properties": {
+                    "id": sid,
+                    "role": metrics["ships"][sid]["role"],
+                    "outcome": metrics["ships"][sid]["outcome"],
+                    "t_s": ep.t[k].tolist(),
+                },
+                "geometry": {"type": "LineString", "coordinates": coords},
+            }
+        )
     return {"type": "FeatureCollection", "name": ep.scenario.name, "features": features}
 
 

@@ -13,12 +13,22 @@ from marine_marl.evaluation.runner import Episode, run_episode
 from marine_marl.scenario import load_scenario
 from marine_marl.sensing.encounter import Compliance
 
-FIGURES = {"fig9a": "table3_head_on", "fig9b": "table3_crossing_give_way", "fig9c": "table3_overtaking",
-           "fig9d": "table3_crossing_stand_on", "fig10": "table4_nanjing_zhenjiang", "fig11": "table5_quanzhou",
-           "fig12": "table6_zhanjiang"}
+FIGURES = {
+    "fig9a": "table3_head_on",
+    "fig9b": "table3_crossing_give_way",
+    "fig9c": "table3_overtaking",
+    "fig9d": "table3_crossing_stand_on",
+    "fig10": "table4_nanjing_zhenjiang",
+    "fig11": "table5_quanzhou",
+    "fig12": "table6_zhanjiang",
+}
 # §4.3.1: action-area entry (s, nm), first avoiding action (s), clear of the encounter (s); None where not narrated
-PAPER = {"table3_head_on": (345, 2.94, None, 855), "table3_crossing_give_way": (300, 3.2, None, 1485),
-         "table3_overtaking": (0, 1.5, None, 1395), "table3_crossing_stand_on": (None, None, 655, 910)}
+PAPER = {
+    "table3_head_on": (345, 2.94, None, 855),
+    "table3_crossing_give_way": (300, 3.2, None, 1485),
+    "table3_overtaking": (0, 1.5, None, 1395),
+    "table3_crossing_stand_on": (None, None, 655, 910),
+}
 
 
 def encounter_times(ep: Episode, ts: int = 1, course_change_deg: float = 5.0, speed_change_kn: float = 1.0) -> dict:
@@ -42,24 +52,37 @@ def encounter_times(ep: Episode, ts: int = 1, course_change_deg: float = 5.0, sp
     speed = ep.command[k0:, 0, 1]
     slowed = np.maximum.accumulate(speed) - speed >= speed_change_kn
     acted = np.flatnonzero(turned | slowed)
-    return {"entry_s": float(ep.t[k0]), "entry_nm": float(ep.range_nm[k0, 0, ts]),
-            "first_action_s": float(ep.t[k0 + acted[0]]) if len(acted) else None,
-            "clear_s": float(ep.t[k1]) if k1 < len(inside) else None, "off_goal_deg": float(off_goal)}
+    return {
+        "entry_s": float(ep.t[k0]),
+        "entry_nm": float(ep.range_nm[k0, 0, ts]),
+        "first_action_s": float(ep.t[k0 + acted[0]]) if len(acted) else None,
+        "clear_s": float(ep.t[k1]) if k1 < len(inside) else None,
+        "off_goal_deg": float(off_goal),
+    }
 
 
-def reproduce(out_dir, policy: str = "policies/ppo_gru.pt", scenarios_dir: str | Path = "scenarios",
-              seed: int = 0, config: EnvConfig | None = None) -> dict:
+def reproduce(
+    out_dir,
+    policy: str = "policies/ppo_gru.pt",
+    scenarios_dir: str | Path = "scenarios",
+    seed: int = 0,
+    config: EnvConfig | None = None,
+) -> dict:
     """Run the seven scenarios with the own ship driven by ``policy`` (in an env of ``config``); write OUT/FIG/
     records, OUT/FIG.png figures and return the Table 3 encounter times beside the paper's."""
     out = Path(out_dir)
     rows = {}
     for fig, name in FIGURES.items():
-        ep = run_episode(load_scenario(Path(scenarios_dir) / f"{name}.yaml"), {"os": f"policy:{policy}"}, seed=seed,
-                         config=config)
+        ep = run_episode(
+            load_scenario(Path(scenarios_dir) / f"{name}.yaml"), {"os": f"policy:{policy}"}, seed=seed, config=config
+        )
         metrics = write_episode(ep, out / fig)
         (out / f"{fig}.png").write_bytes((out / fig / "episode.png").read_bytes())
-        rows[name] = {"figure": fig, "outcome": metrics["ships"]["os"]["outcome"],
-                      "time_s": metrics["ships"]["os"]["time_s"]}
+        rows[name] = {
+            "figure": fig,
+            "outcome": metrics["ships"]["os"]["outcome"],
+            "time_s": metrics["ships"]["os"]["time_s"],
+        }
         if name in PAPER:
             rows[name].update(encounter_times(ep))
             judged = metrics["ships"]["os"]["ships"]["ts1"].get("encounter") or {}
@@ -72,20 +95,24 @@ def reproduction_markdown(rows: dict) -> str:
     def cell(v, spec):
         return "—" if v is None else format(v, spec)
 
-    lines = ["| encounter | OS outcome | action-area entry (s, nm): ours / paper | first action (s): ours / paper "
-             "| clear (s): ours / paper | OS course off its goal at entry (deg) | judged as: verdict |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        "| encounter | OS outcome | action-area entry (s, nm): ours / paper | first action (s): ours / paper "
+        "| clear (s): ours / paper | OS course off its goal at entry (deg) | judged as: verdict |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for name, r in rows.items():
         if "paper" not in r:
             continue
         p = r["paper"]
         off = None if r["off_goal_deg"] is None else round(r["off_goal_deg"])  # an integer: no "-0"
-        lines.append(f"| {name.removeprefix('table3_').replace('_', ' ')} | {r['outcome']} | "
-                     f"{cell(r['entry_s'], '.0f')}, {cell(r['entry_nm'], '.2f')} / {cell(p['entry_s'], '.0f')}, "
-                     f"{cell(p['entry_nm'], '.2f')} | {cell(r['first_action_s'], '.0f')} / "
-                     f"{cell(p['first_action_s'], '.0f')} | {cell(r['clear_s'], '.0f')} / "
-                     f"{cell(p['clear_s'], '.0f')} | {cell(off, '+d')} | "
-                     f"{(r['judged_as'] or '—').replace('_', ' ')}: {r['verdict'] or '—'} |")
+        lines.append(
+            f"| {name.removeprefix('table3_').replace('_', ' ')} | {r['outcome']} | "
+            f"{cell(r['entry_s'], '.0f')}, {cell(r['entry_nm'], '.2f')} / {cell(p['entry_s'], '.0f')}, "
+            f"{cell(p['entry_nm'], '.2f')} | {cell(r['first_action_s'], '.0f')} / "
+            f"{cell(p['first_action_s'], '.0f')} | {cell(r['clear_s'], '.0f')} / "
+            f"{cell(p['clear_s'], '.0f')} | {cell(off, '+d')} | "
+            f"{(r['judged_as'] or '—').replace('_', ' ')}: {r['verdict'] or '—'} |"
+        )
     lines += ["", "| figure | scenario | OS outcome | time (s) |", "|---|---|---|---|"]
     lines += [f"| {r['figure']} | {name} | {r['outcome']} | {r['time_s']:.0f} |" for name, r in rows.items()]
     return "\n".join(lines) + "\n"

@@ -60,8 +60,13 @@ def with_controllers(scenario: Scenario, agents: dict[str, str]) -> Scenario:
     return scenario.model_copy(update={"ships": ships})  # keeps the file's folder and the loaded chart
 
 
-def run_episode(scenario: Scenario, agents: dict[str, str] | None = None, seed: int = 0,
-                config: EnvConfig | None = None, progress=None) -> Episode:
+def run_episode(
+    scenario: Scenario,
+    agents: dict[str, str] | None = None,
+    seed: int = 0,
+    config: EnvConfig | None = None,
+    progress=None,
+) -> Episode:
     """Run ``scenario`` to its end (every ship ended, or the step cap). ``progress`` is called with each step."""
     scenario = with_controllers(scenario, agents or {})
     if any(s.controller == "external" for s in scenario.ships):
@@ -73,8 +78,9 @@ def run_episode(scenario: Scenario, agents: dict[str, str] | None = None, seed: 
     rewards = []
     for _ in range(scenario.max_steps):
         res = world.step()
-        rewards.append({k: getattr(res.rewards, k)[0].copy() for k in ("ending", "guided", "colregs", "domain",
-                                                                      "path", "total")})
+        rewards.append(
+            {k: getattr(res.rewards, k)[0].copy() for k in ("ending", "guided", "colregs", "domain", "path", "total")}
+        )
         frames.append(_frame(world, chart))
         if progress is not None:
             progress(1)
@@ -82,25 +88,34 @@ def run_episode(scenario: Scenario, agents: dict[str, str] | None = None, seed: 
             break
     stack = {k: np.stack([f[k] for f in frames]) for k in frames[0]}
     n = len(scenario.ships)
-    return Episode(scenario=scenario, ids=[s.id for s in scenario.ships], t=np.arange(len(frames)) * scenario.dt_s,
-                   **stack,  # the frame's keys are the Episode's per-step fields
-                   outcome=[Outcome.NAMES[o] for o in world.outcome[0, :n]],
-                   rewards={k: np.stack([r[k] for r in rewards]) for k in rewards[0]} if rewards else {})
+    return Episode(
+        scenario=scenario,
+        ids=[s.id for s in scenario.ships],
+        t=np.arange(len(frames)) * scenario.dt_s,
+        **stack,  # the frame's keys are the Episode's per-step fields
+        outcome=[Outcome.NAMES[o] for o in world.outcome[0, :n]],
+        rewards={k: np.stack([r[k] for r in rewards]) for k in rewards[0]} if rewards else {},
+    )
 
 
 def _frame(world: World, chart) -> dict:
     n = len(world.ids[0])
     pos = world.pos[0, :n].copy()
-    return {"pos": pos, "heading_deg": np.degrees(world.heading[0, :n]) % 360.0,
-            "course_deg": np.degrees(world.course[0, :n]) % 360.0,
-            "speed_kn": world.sog_kn[0, :n].copy(), "rudder_deg": np.degrees(world.state.delta[0, :n]),
-            "command": world.command[0, :n].copy(), "on_autopilot": world.on_autopilot[0, :n].copy(),
-            "active": world.active[0, :n].copy(),
-            "land_nm": chart.distance_to_land(pos[:, 0], pos[:, 1]),
-            "range_nm": world.report.range_nm[0, :n, :n].copy(),
-            "encounter": world.enc_state.encounter[0, :n, :n].copy(),
-            "compliance": world.report.compliance[0, :n, :n].copy(),
-            "danger": world.report.immediate_danger[0, :n, :n].copy()}
+    return {
+        "pos": pos,
+        "heading_deg": np.degrees(world.heading[0, :n]) % 360.0,
+        "course_deg": np.degrees(world.course[0, :n]) % 360.0,
+        "speed_kn": world.sog_kn[0, :n].copy(),
+        "rudder_deg": np.degrees(world.state.delta[0, :n]),
+        "command": world.command[0, :n].copy(),
+        "on_autopilot": world.on_autopilot[0, :n].copy(),
+        "active": world.active[0, :n].copy(),
+        "land_nm": chart.distance_to_land(pos[:, 0], pos[:, 1]),
+        "range_nm": world.report.range_nm[0, :n, :n].copy(),
+        "encounter": world.enc_state.encounter[0, :n, :n].copy(),
+        "compliance": world.report.compliance[0, :n, :n].copy(),
+        "danger": world.report.immediate_danger[0, :n, :n].copy(),
+    }
 
 
 def episode_metrics(ep: Episode, verdict_share: float = 0.8) -> dict:
@@ -116,20 +131,28 @@ def episode_metrics(ep: Episode, verdict_share: float = 0.8) -> dict:
         alive = np.r_[True, ep.active[:-1, i]]  # a ship's last frame is the one where it ended
         steps = np.flatnonzero(alive)
         path = np.sum(np.linalg.norm(np.diff(ep.pos[steps, i], axis=0), axis=-1)) if len(steps) > 1 else 0.0
-        ship = {"role": ep.scenario.ships[i].role, "controller": ep.scenario.ships[i].controller,
-                "outcome": ep.outcome[i], "time_s": float(ep.t[steps[-1]]), "path_length_nm": float(path),
-                "min_distance_to_land_nm": float(ep.land_nm[steps, i].min()),
-                "autopilot_s": float(ep.on_autopilot[steps[1:], i].sum() * dt), "ships": {}}
+        ship = {
+            "role": ep.scenario.ships[i].role,
+            "controller": ep.scenario.ships[i].controller,
+            "outcome": ep.outcome[i],
+            "time_s": float(ep.t[steps[-1]]),
+            "path_length_nm": float(path),
+            "min_distance_to_land_nm": float(ep.land_nm[steps, i].min()),
+            "autopilot_s": float(ep.on_autopilot[steps[1:], i].sum() * dt),
+            "ships": {},
+        }
         for j, other in enumerate(ep.ids):
             if j == i:
                 continue
             both = steps[np.r_[True, ep.active[:-1, j]][steps]]
             rng = ep.range_nm[both, i, j]
             k = int(np.argmin(rng)) if len(rng) else 0
-            rec = {"min_distance_nm": float(rng.min()) if len(rng) else None,
-                   "cpa_time_s": float(ep.t[both[k]]) if len(rng) else None,
-                   "time_in_own_domain_s": float(ep.danger[both, i, j].sum() * dt),  # it inside this ship's
-                   "time_in_its_domain_s": float(ep.danger[both, j, i].sum() * dt)}  # this ship inside its
+            rec = {
+                "min_distance_nm": float(rng.min()) if len(rng) else None,
+                "cpa_time_s": float(ep.t[both[k]]) if len(rng) else None,
+                "time_in_own_domain_s": float(ep.danger[both, i, j].sum() * dt),  # it inside this ship's
+                "time_in_its_domain_s": float(ep.danger[both, j, i].sum() * dt),
+            }  # this ship inside its
             judged = ep.compliance[both, i, j]
             met = np.flatnonzero(judged != Compliance.NOT_APPLICABLE)
             if len(met):
@@ -138,14 +161,17 @@ def episode_metrics(ep: Episode, verdict_share: float = 0.8) -> dict:
                 bad = int(np.sum(judged == Compliance.VIOLATION))
                 rec["encounter"] = {
                     "type": Encounter(int(ep.encounter[first, i, j])).name.lower(),
-                    "entered_action_area_s": float(ep.t[first]), "range_at_entry_nm": float(ep.range_nm[first, i, j]),
-                    "steps_compliant": ok, "steps_violating": bad,
+                    "entered_action_area_s": float(ep.t[first]),
+                    "range_at_entry_nm": float(ep.range_nm[first, i, j]),
+                    "steps_compliant": ok,
+                    "steps_violating": bad,
                     "steps_immediate_danger": int(np.sum(judged == Compliance.IMMEDIATE_DANGER)),
-                    "verdict": "not_judged" if ok + bad == 0 else
-                    ("compliant" if ok / (ok + bad) >= verdict_share else "violation")}
+                    "verdict": "not_judged"
+                    if ok + bad == 0
+                    else ("compliant" if ok / (ok + bad) >= verdict_share else "violation"),
+                }
             ship["ships"][other] = rec
         if ep.rewards:
             ship["reward"] = {k: float(v[:, i].sum()) for k, v in ep.rewards.items()}
         out["ships"][sid] = ship
     return out
-

@@ -74,11 +74,15 @@ class Chart:
         except (ValueError, TypeError, KeyError, AttributeError, IndexError, shapely.errors.GEOSException) as e:
             raise ChartError(f"malformed GeoJSON feature: {e}", file=str(path), key="features") from None
         if "level" not in gdf.columns or gdf["level"].isna().any():
-            raise ChartError("every feature needs an integer 'level' property (GSHHG level)", file=str(path),
-                             key="features[].properties.level")
+            raise ChartError(
+                "every feature needs an integer 'level' property (GSHHG level)",
+                file=str(path),
+                key="features[].properties.level",
+            )
         if gdf.geometry.isna().any() or not gdf.geom_type.isin(["Polygon", "MultiPolygon"]).all():
-            raise ChartError("every feature must be a Polygon or MultiPolygon", file=str(path),
-                             key="features[].geometry")
+            raise ChartError(
+                "every feature must be a Polygon or MultiPolygon", file=str(path), key="features[].geometry"
+            )
         bbox = doc.get("bbox", list(gdf.total_bounds))
         if not (isinstance(bbox, list) and len(bbox) == 4 and bbox[0] < bbox[2] and bbox[1] < bbox[3]):
             raise ChartError("bbox must be [lon_min, lat_min, lon_max, lat_max]", file=str(path), key="bbox")

@@ -60,9 +60,10 @@ class SegmentGrid:
 
         # Candidate cells: the bounding box of each segment, grown by more than the pad; keep those whose padded box
         # the segment really touches.
-        ix0, iy0, ix1, iy1 = (np.clip(np.floor((seg[:, k] - lo[k % 2] + 2 * sgn * pad) / cell_nm).astype(np.int64), 0,
-                                      n - 1)
-                              for k, sgn, n in ((0, -1, nx), (1, -1, ny), (2, 1, nx), (3, 1, ny)))
+        ix0, iy0, ix1, iy1 = (
+            np.clip(np.floor((seg[:, k] - lo[k % 2] + 2 * sgn * pad) / cell_nm).astype(np.int64), 0, n - 1)
+            for k, sgn, n in ((0, -1, nx), (1, -1, ny), (2, 1, nx), (3, 1, ny))
+        )
         x_lo, x_hi = np.minimum(ix0, ix1), np.maximum(ix0, ix1)
         y_lo, y_hi = np.minimum(iy0, iy1), np.maximum(iy0, iy1)
         w, h = x_hi - x_lo + 1, y_hi - y_lo + 1
@@ -79,10 +80,18 @@ class SegmentGrid:
         counts = np.bincount(cell, minlength=nx * ny)
         cell_start = np.zeros(nx * ny + 1, dtype=np.int64)
         np.cumsum(counts, out=cell_start[1:])
-        return cls(origin=lo.reshape(1, 2), cell_nm=np.array([float(cell_nm)]), nx=np.array([nx], dtype=np.int64),
-                   ny=np.array([ny], dtype=np.int64), cell_base=np.zeros(1, dtype=np.int64), cell_start=cell_start,
-                   cell_items=items.astype(np.int64), cell_segments=np.ascontiguousarray(seg[items]),
-                   cell_clearance=_chessboard_clearance(counts.reshape(ny, nx) > 0).ravel(), segments=seg)
+        return cls(
+            origin=lo.reshape(1, 2),
+            cell_nm=np.array([float(cell_nm)]),
+            nx=np.array([nx], dtype=np.int64),
+            ny=np.array([ny], dtype=np.int64),
+            cell_base=np.zeros(1, dtype=np.int64),
+            cell_start=cell_start,
+            cell_items=items.astype(np.int64),
+            cell_segments=np.ascontiguousarray(seg[items]),
+            cell_clearance=_chessboard_clearance(counts.reshape(ny, nx) > 0).ravel(),
+            segments=seg,
+        )
 
     @classmethod
     def concat(cls, grids: list[SegmentGrid]) -> SegmentGrid:
@@ -95,40 +104,81 @@ class SegmentGrid:
             cell_offset += len(g.cell_start) - 1
             item_offset += len(g.cell_items)
             seg_offset += len(g.segments)
-        return cls(origin=np.concatenate([g.origin for g in grids]), cell_nm=np.concatenate([g.cell_nm for g in grids]),
-                   nx=np.concatenate([g.nx for g in grids]), ny=np.concatenate([g.ny for g in grids]),
-                   cell_base=np.concatenate(cell_base), cell_start=np.concatenate(cell_start),
-                   cell_items=np.concatenate(items), segments=np.concatenate([g.segments for g in grids]),
-                   cell_segments=np.concatenate([g.cell_segments for g in grids]),
-                   cell_clearance=np.concatenate([g.cell_clearance for g in grids]))
+        return cls(
+            origin=np.concatenate([g.origin for g in grids]),
+            cell_nm=np.concatenate([g.cell_nm for g in grids]),
+            nx=np.concatenate([g.nx for g in grids]),
+            ny=np.concatenate([g.ny for g in grids]),
+            cell_base=np.concatenate(cell_base),
+            cell_start=np.concatenate(cell_start),
+            cell_items=np.concatenate(items),
+            segments=np.concatenate([g.segments for g in grids]),
+            cell_segments=np.concatenate([g.cell_segments for g in grids]),
+            cell_clearance=np.concatenate([g.cell_clearance for g in grids]),
+        )
 
     def kernel_args(self) -> tuple:
         """The grid's arrays as one tuple, the form compiled kernels take it in."""
-        return (self.origin, self.cell_nm, self.nx, self.ny, self.cell_base, self.cell_start, self.cell_segments,
-                self.cell_clearance)
+        return (
+            self.origin,
+            self.cell_nm,
+            self.nx,
+            self.ny,
+            self.cell_base,
+            self.cell_start,
+            self.cell_segments,
+            self.cell_clearance,
+        )
 
-    def farthest_in_sight(self, chart_id, pos: np.ndarray, route: np.ndarray, route_idx: np.ndarray,
-                          route_len: np.ndarray, active: np.ndarray, clearance_nm: float) -> np.ndarray:
+    def farthest_in_sight(
+        self,
+        chart_id,
+        pos: np.ndarray,
+        route: np.ndarray,
+        route_idx: np.ndarray,
+        route_len: np.ndarray,
+        active: np.ndarray,
+        clearance_nm: float,
+    ) -> np.ndarray:
         """(B, N) int: for each active ship, the farthest of its route points from ``route_idx`` on that is in sight:
         the straight track to it keeps more than ``clearance_nm`` from land (``track_is_clear``). ``route_idx`` itself
         where none beyond it is. ``route`` (B, N, K, 2) nm with ``route_len`` (B, N) points each."""
         B = pos.shape[0]
         out = np.array(route_idx, dtype=np.int64)
-        _sight_kernel(self.kernel_args(), chart_ids(chart_id, B), np.ascontiguousarray(pos, dtype=np.float64),
-                      np.ascontiguousarray(route, dtype=np.float64), np.ascontiguousarray(route_len, dtype=np.int64),
-                      np.ascontiguousarray(active, dtype=np.bool_), float(clearance_nm), out)
+        _sight_kernel(
+            self.kernel_args(),
+            chart_ids(chart_id, B),
+            np.ascontiguousarray(pos, dtype=np.float64),
+            np.ascontiguousarray(route, dtype=np.float64),
+            np.ascontiguousarray(route_len, dtype=np.int64),
+            np.ascontiguousarray(active, dtype=np.bool_),
+            float(clearance_nm),
+            out,
+        )
         return out
 
-    def in_sight(self, chart_id, pos: np.ndarray, point: np.ndarray, active: np.ndarray,
-                 clearance_nm: float) -> np.ndarray:
+    def in_sight(
+        self, chart_id, pos: np.ndarray, point: np.ndarray, active: np.ndarray, clearance_nm: float
+    ) -> np.ndarray:
         """(B, N) bool: the straight track from each active ship to its ``point`` (B, N, 2) keeps more than
         ``clearance_nm`` from land: ``farthest_in_sight`` over a route of that one point."""
         B, N = pos.shape[:2]
-        return self.farthest_in_sight(chart_id, pos, point[:, :, None, :], np.full((B, N), -1),
-                                      np.ones((B, N), np.int64), active, clearance_nm) == 0
+        return (
+            self.farthest_in_sight(
+                chart_id,
+                pos,
+                point[:, :, None, :],
+                np.full((B, N), -1),
+                np.ones((B, N), np.int64),
+                active,
+                clearance_nm,
+            )
+            == 0
+        )
 
-    def nearest_distance(self, chart_id: np.ndarray, pos: np.ndarray, active: np.ndarray, max_nm: float,
-                         out: np.ndarray | None = None) -> np.ndarray:
+    def nearest_distance(
+        self, chart_id: np.ndarray, pos: np.ndarray, active: np.ndarray, max_nm: float, out: np.ndarray | None = None
+    ) -> np.ndarray:
         """Distance (nm) from each ship at ``pos`` (B, N, 2) to its env's nearest segment, capped at ``max_nm``.
 
         ``chart_id`` (B,) picks each env's chart. Inactive ships get ``max_nm``. With ``max_nm`` = d_collision this is
@@ -136,9 +186,14 @@ class SegmentGrid:
         """
         B, N = pos.shape[:2]
         out = np.empty((B, N)) if out is None else out
-        _nearest_kernel(self.kernel_args(), np.ascontiguousarray(chart_id, dtype=np.int64),
-                        np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(active, dtype=np.bool_),
-                        float(max_nm), out)
+        _nearest_kernel(
+            self.kernel_args(),
+            np.ascontiguousarray(chart_id, dtype=np.int64),
+            np.ascontiguousarray(pos, dtype=np.float64),
+            np.ascontiguousarray(active, dtype=np.bool_),
+            float(max_nm),
+            out,
+        )
         return out
 
 
@@ -213,8 +268,12 @@ def _nearest_kernel(grid, chart_id, pos, active, max_nm, out):
                         cell = base + iy * nxk + ix
                         for m in range(cell_start[cell], cell_start[cell + 1]):
                             ax, ay = cell_segments[m, 0], cell_segments[m, 1]
-                            best = min(best, _point_segment_distance(px, py, ax, ay, cell_segments[m, 2] - ax,
-                                                                     cell_segments[m, 3] - ay))
+                            best = min(
+                                best,
+                                _point_segment_distance(
+                                    px, py, ax, ay, cell_segments[m, 2] - ax, cell_segments[m, 3] - ay
+                                ),
+                            )
             out[b, i] = best
 
 
@@ -239,13 +298,16 @@ def track_is_clear(grid, k, ax, ay, bx, by, clearance):
                 px, py, qx, qy = cell_segments[m, 0], cell_segments[m, 1], cell_segments[m, 2], cell_segments[m, 3]
                 fx, fy = qx - px, qy - py
                 # crossing: each segment's ends on opposite sides of the other's line
-                if ((ex * (py - ay) - ey * (px - ax)) * (ex * (qy - ay) - ey * (qx - ax)) < 0.0
-                        and (fx * (ay - py) - fy * (ax - px)) * (fx * (by - py) - fy * (bx - px)) < 0.0):
+                if (ex * (py - ay) - ey * (px - ax)) * (ex * (qy - ay) - ey * (qx - ax)) < 0.0 and (
+                    fx * (ay - py) - fy * (ax - px)
+                ) * (fx * (by - py) - fy * (bx - px)) < 0.0:
                     return False
-                d = min(_point_segment_distance(px, py, ax, ay, ex, ey),
-                        _point_segment_distance(qx, qy, ax, ay, ex, ey),
-                        _point_segment_distance(ax, ay, px, py, fx, fy),
-                        _point_segment_distance(bx, by, px, py, fx, fy))
+                d = min(
+                    _point_segment_distance(px, py, ax, ay, ex, ey),
+                    _point_segment_distance(qx, qy, ax, ay, ex, ey),
+                    _point_segment_distance(ax, ay, px, py, fx, fy),
+                    _point_segment_distance(bx, by, px, py, fx, fy),
+                )
                 if d <= clearance:
                     return False
     return True
@@ -259,7 +321,6 @@ def _sight_kernel(grid, chart_id, pos, route, route_len, active, clearance, out)
             if not active[b, i]:
                 continue
             for j in range(route_len[b, i] - 1, out[b, i], -1):  # farthest first: the first in sight wins
-                if track_is_clear(grid, k, pos[b, i, 0], pos[b, i, 1], route[b, i, j, 0], route[b, i, j, 1],
-                                  clearance):
+                if track_is_clear(grid, k, pos[b, i, 0], pos[b, i, 1], route[b, i, j, 0], route[b, i, j, 1], clearance):
                     out[b, i] = j
                     break

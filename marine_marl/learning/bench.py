@@ -31,8 +31,9 @@ class _TimedEnv:
         return out
 
 
-def bench_learner(min_time_s: float = 2.0, torsos=("gru",), n_envs: int = 256, obs_dim: int = 42,
-                  config: dict | None = None) -> list[dict]:
+def bench_learner(
+    min_time_s: float = 2.0, torsos=("gru",), n_envs: int = 256, obs_dim: int = 42, config: dict | None = None
+) -> list[dict]:
     """Per torso: a warm-up iteration, then iterations until ``min_time_s`` has passed (at least one); medians of
     the rollout's inference time (collection minus env time) and of the update time."""
     rows = []
@@ -55,12 +56,25 @@ def bench_learner(min_time_s: float = 2.0, torsos=("gru",), n_envs: int = 256, o
         inf_s, upd_s = float(np.median(inference)), float(np.median(update))
         rate = samples / (inf_s + upd_s)
         case = f"PPO-{torso.upper()} learner, {n_envs} envs x {cfg.n_steps} steps, obs {obs_dim}"
-        rows.append({
-            "benchmark": "learner", "case": case, "torso": torso, "n_envs": n_envs, "n_steps": cfg.n_steps,
-            "epochs": cfg.epochs, "minibatches": cfg.minibatches, "threads": cfg.threads,
-            "samples_per_iteration": samples, "rollout_inference_s": inf_s, "update_s": upd_s,
-            "learner_us_per_env_step": 1e6 / rate, "learner_env_steps_per_s": rate,
-            "summary": (f"{case:<46s} {rate:10,.0f} env-steps/s learner-only ({1e6 / rate:.1f} µs/step: inference "
-                        f"{inf_s:.2f} s + update {upd_s:.2f} s per {samples:,} samples)"),
-        })
+        rows.append(
+            {
+                "benchmark": "learner",
+                "case": case,
+                "torso": torso,
+                "n_envs": n_envs,
+                "n_steps": cfg.n_steps,
+                "epochs": cfg.epochs,
+                "minibatches": cfg.minibatches,
+                "threads": cfg.threads,
+                "samples_per_iteration": samples,
+                "rollout_inference_s": inf_s,
+                "update_s": upd_s,
+                "learner_us_per_env_step": 1e6 / rate,
+                "learner_env_steps_per_s": rate,
+                "summary": (
+                    f"{case:<46s} {rate:10,.0f} env-steps/s learner-only ({1e6 / rate:.1f} µs/step: inference "
+                    f"{inf_s:.2f} s + update {upd_s:.2f} s per {samples:,} samples)"
+                ),
+            }
+        )
     return rows

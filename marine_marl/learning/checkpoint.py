@@ -39,17 +39,31 @@ class Layout:
     @classmethod
     def of(cls, env) -> Layout:
         """The layout of anything with the VecEnv attributes (obs_dim, act_dim, the four bounds, layout)."""
+
         def floats(a):
             return tuple(float(x) for x in np.asarray(a, np.float64).reshape(-1))
 
-        return cls(str(env.layout), int(env.obs_dim), int(env.act_dim), floats(env.obs_low), floats(env.obs_high),
-                   floats(env.act_low), floats(env.act_high))
+        return cls(
+            str(env.layout),
+            int(env.obs_dim),
+            int(env.act_dim),
+            floats(env.obs_low),
+            floats(env.obs_high),
+            floats(env.act_low),
+            floats(env.act_high),
+        )
 
 
 def save_checkpoint(path, algo: str, config: dict, layout: Layout, weights: dict, train_state: dict | None = None):
     path = Path(path)
-    payload = {"format": FORMAT, "algo": algo, "config": config, "layout": asdict(layout), "weights": weights,
-               "train_state": train_state}
+    payload = {
+        "format": FORMAT,
+        "algo": algo,
+        "config": config,
+        "layout": asdict(layout),
+        "weights": weights,
+        "train_state": train_state,
+    }
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
@@ -72,12 +86,14 @@ def load_checkpoint(path, expect: Layout | None = None) -> dict:
     try:
         ck = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as e:  # torch raises many kinds for a file that is not a checkpoint
-        raise InputError(f"not a readable checkpoint ({type(e).__name__}: {str(e).splitlines()[0][:200]})",
-                         file=str(path)) from None
+        raise InputError(
+            f"not a readable checkpoint ({type(e).__name__}: {str(e).splitlines()[0][:200]})", file=str(path)
+        ) from None
     if not isinstance(ck, dict) or ck.get("format") != FORMAT:
         found = ck.get("format") if isinstance(ck, dict) else type(ck).__name__
-        raise InputError(f"not a marine-marl checkpoint (format {found!r}, expected {FORMAT!r})", file=str(path),
-                         key="format")
+        raise InputError(
+            f"not a marine-marl checkpoint (format {found!r}, expected {FORMAT!r})", file=str(path), key="format"
+        )
     if ck["algo"] not in ALGOS:
         raise InputError(f"unknown algorithm {ck['algo']!r}; known: {', '.join(ALGOS)}", file=str(path), key="algo")
     ck["layout"] = Layout(**{k: tuple(v) if isinstance(v, list) else v for k, v in ck["layout"].items()})
@@ -93,23 +109,33 @@ def check_layout(saved: Layout, env: Layout, file: str | None = None) -> None:
     network normalises with the bounds it was trained with, which travel in its weights. The action box may not: the
     policy's actions are mapped into the box it was trained with.
     """
+
     def fail(problem, key):
         raise InputError(problem, file=file, key=f"layout.{key}")
 
     if saved.obs_dim != env.obs_dim:
-        fail(f"checkpoint expects {saved.obs_dim} observations (layout {saved.name!r}), the environment gives "
-             f"{env.obs_dim} (layout {env.name!r})", "obs_dim")
+        fail(
+            f"checkpoint expects {saved.obs_dim} observations (layout {saved.name!r}), the environment gives "
+            f"{env.obs_dim} (layout {env.name!r})",
+            "obs_dim",
+        )
     if saved.act_dim != env.act_dim:
-        fail(f"checkpoint gives {saved.act_dim} actions (layout {saved.name!r}), the environment takes {env.act_dim} "
-             f"(layout {env.name!r})", "act_dim")
+        fail(
+            f"checkpoint gives {saved.act_dim} actions (layout {saved.name!r}), the environment takes {env.act_dim} "
+            f"(layout {env.name!r})",
+            "act_dim",
+        )
     if saved.name != env.name:
         fail(f"checkpoint was trained on layout {saved.name!r}, the environment's is {env.name!r}", "name")
     lo, hi, elo, ehi = (np.array(b) for b in (saved.act_low, saved.act_high, env.act_low, env.act_high))
     differ = ~(np.isclose(lo, elo, rtol=1e-6, atol=1e-9) & np.isclose(hi, ehi, rtol=1e-6, atol=1e-9))
     if differ.any():
         i = int(np.argmax(differ))
-        fail(f"checkpoint's action {i} spans [{lo[i]:g}, {hi[i]:g}], the environment's [{elo[i]:g}, {ehi[i]:g}] "
-             f"(layout {env.name!r})", "act_bounds")
+        fail(
+            f"checkpoint's action {i} spans [{lo[i]:g}, {hi[i]:g}], the environment's [{elo[i]:g}, {ehi[i]:g}] "
+            f"(layout {env.name!r})",
+            "act_bounds",
+        )
 
 
 def make_config(algo: str, overrides: dict | None):
@@ -139,8 +165,11 @@ def saved_config(ck: dict, file):
     try:
         return make_config(ck["algo"], ck["config"])
     except InputError as e:
-        raise InputError(f"{e.problem} (written by another version of marine-marl? retrain it)", file=str(file),
-                         key=f"config.{e.key}") from None
+        raise InputError(
+            f"{e.problem} (written by another version of marine-marl? retrain it)",
+            file=str(file),
+            key=f"config.{e.key}",
+        ) from None
 
 
 def build_net(algo: str, cfg, layout: Layout) -> torch.nn.Module:
@@ -161,8 +190,12 @@ def load_weights(net: torch.nn.Module, weights: dict, file) -> None:
         net.load_state_dict(weights)
     except RuntimeError as e:
         detail = " ".join(str(e).split())[:300]
-        raise InputError(f"the weights do not fit the network its config describes (written by another version of "
-                         f"marine-marl? retrain it): {detail}", file=str(file), key="weights") from None
+        raise InputError(
+            f"the weights do not fit the network its config describes (written by another version of "
+            f"marine-marl? retrain it): {detail}",
+            file=str(file),
+            key="weights",
+        ) from None
 
 
 class Policy:

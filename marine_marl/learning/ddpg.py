@@ -84,8 +84,9 @@ class ReplayBuffer:
 
     def sample(self, n: int, rng: np.random.Generator):
         i = rng.integers(0, self.size, n)
-        return tuple(torch.from_numpy(a[i]) for a in (self.obs, self.actions, self.rewards, self.next_obs,
-                                                        self.terminated))
+        return tuple(
+            torch.from_numpy(a[i]) for a in (self.obs, self.actions, self.rewards, self.next_obs, self.terminated)
+        )
 
 
 class DDPG:
@@ -138,8 +139,9 @@ class DDPG:
             for _ in range(cfg.updates_per_iteration):
                 obs, u, reward, next_obs, term = self.buffer.sample(cfg.batch_size, self.rng)
                 with torch.no_grad():
-                    target = reward * scale + cfg.gamma * (1 - term) * self.critic_target(next_obs,
-                                                                                           self.net_target(next_obs))
+                    target = reward * scale + cfg.gamma * (1 - term) * self.critic_target(
+                        next_obs, self.net_target(next_obs)
+                    )
                 q = self.critic(obs, u)
                 critic_loss = ((q - target) ** 2).mean()
                 self.critic_opt.zero_grad()
@@ -168,11 +170,18 @@ class DDPG:
     def train_state(self) -> dict:
         """Everything but the actor's weights (the checkpoint's ``weights``) and the replay buffer, which resuming
         refills."""
-        return {"iteration": self.iteration, "env_steps": self.env_steps, "critic": self.critic.state_dict(),
-                "actor_target": self.net_target.state_dict(), "critic_target": self.critic_target.state_dict(),
-                "actor_opt": self.actor_opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
-                "reward_scaler": self.rewards.state_dict(), "torch_rng": torch.get_rng_state(),
-                "numpy_rng": self.rng.bit_generator.state}
+        return {
+            "iteration": self.iteration,
+            "env_steps": self.env_steps,
+            "critic": self.critic.state_dict(),
+            "actor_target": self.net_target.state_dict(),
+            "critic_target": self.critic_target.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "reward_scaler": self.rewards.state_dict(),
+            "torch_rng": torch.get_rng_state(),
+            "numpy_rng": self.rng.bit_generator.state,
+        }
 
     def load_train_state(self, s: dict) -> None:
         self.iteration, self.env_steps = s["iteration"], s["env_steps"]

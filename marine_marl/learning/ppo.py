@@ -87,7 +87,7 @@ class ObsNorm(nn.Module):
         linear = ((obs - self.center) * self.inv_half).clamp(-1.0, 1.0)
         if not self.n_near:
             return linear
-        near = 2.0 * torch.exp(-obs[..., :self.n_near].clamp(min=0.0) / self.near_nm) - 1.0
+        near = 2.0 * torch.exp(-obs[..., : self.n_near].clamp(min=0.0) / self.near_nm) - 1.0
         return torch.cat([linear, near], -1)
 
 
@@ -119,7 +119,7 @@ class Torso(nn.Module):
                 state = self.core(x[t], state)
             else:  # LSTMCell wants (h, c)
                 state = torch.cat(self.core(x[t], state.split(self.hidden, -1)), -1)
-            out.append(state[:, :self.hidden])
+            out.append(state[:, : self.hidden])
         return torch.stack(out), state
 
 
@@ -247,11 +247,15 @@ class PPO:
         if cfg.torso not in TORSOS:
             raise InputError(f"torso {cfg.torso!r}; use one of {', '.join(TORSOS)}", key="torso")
         if not 1 <= cfg.minibatches <= env.n_envs:
-            raise InputError(f"minibatches must be between 1 and the number of environments ({env.n_envs}), "
-                             f"got {cfg.minibatches}", key="minibatches")
+            raise InputError(
+                f"minibatches must be between 1 and the number of environments ({env.n_envs}), got {cfg.minibatches}",
+                key="minibatches",
+            )
         if cfg.lr_anneal_steps is not None and not 0 <= cfg.lr_anneal_steps[0] < cfg.lr_anneal_steps[1]:
-            raise InputError(f"lr_anneal_steps must be (from, to) with 0 <= from < to, got {cfg.lr_anneal_steps}",
-                             key="lr_anneal_steps")
+            raise InputError(
+                f"lr_anneal_steps must be (from, to) with 0 <= from < to, got {cfg.lr_anneal_steps}",
+                key="lr_anneal_steps",
+            )
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(seed)
         self.rng = np.random.default_rng(seed)
@@ -271,11 +275,18 @@ class PPO:
 
     def collect(self) -> Rollout:
         env, T, B = self.env, self.cfg.n_steps, self.env.n_envs
-        ro = Rollout(obs=torch.zeros(T, B, env.obs_dim), starts=torch.zeros(T, B, dtype=torch.bool),
-                     actions=torch.zeros(T, B, env.act_dim), logprobs=torch.zeros(T, B), values=torch.zeros(T + 1, B),
-                     rewards=torch.zeros(T, B), terminated=torch.zeros(T, B, dtype=torch.bool),
-                     truncated=torch.zeros(T, B, dtype=torch.bool), valid=torch.zeros(T, B, dtype=torch.bool),
-                     init_state=self.state.clone())
+        ro = Rollout(
+            obs=torch.zeros(T, B, env.obs_dim),
+            starts=torch.zeros(T, B, dtype=torch.bool),
+            actions=torch.zeros(T, B, env.act_dim),
+            logprobs=torch.zeros(T, B),
+            values=torch.zeros(T + 1, B),
+            rewards=torch.zeros(T, B),
+            terminated=torch.zeros(T, B, dtype=torch.bool),
+            truncated=torch.zeros(T, B, dtype=torch.bool),
+            valid=torch.zeros(T, B, dtype=torch.bool),
+            init_state=self.state.clone(),
+        )
         log_std = self.net.log_std.detach()
         with torch.no_grad():
             for t in range(T):
@@ -358,9 +369,14 @@ class PPO:
         return {**self.episodes.summary(), **losses}
 
     def train_state(self) -> dict:
-        return {"iteration": self.iteration, "env_steps": self.env_steps, "optimizer": self.optimizer.state_dict(),
-                "reward_scaler": self.rewards.state_dict(), "torch_rng": torch.get_rng_state(),
-                "numpy_rng": self.rng.bit_generator.state}
+        return {
+            "iteration": self.iteration,
+            "env_steps": self.env_steps,
+            "optimizer": self.optimizer.state_dict(),
+            "reward_scaler": self.rewards.state_dict(),
+            "torch_rng": torch.get_rng_state(),
+            "numpy_rng": self.rng.bit_generator.state,
+        }
 
     def load_train_state(self, s: dict) -> None:
         self.iteration, self.env_steps = s["iteration"], s["env_steps"]

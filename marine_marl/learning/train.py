@@ -27,8 +27,17 @@ from marine_marl.learning.vec_env import VecEnv
 LEG_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma")
 
 
-def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, out_dir="runs/train",
-          config: dict | None = None, resume: bool = False, progress: bool = True, save_every: int = 10) -> dict:
+def train(
+    algo: str,
+    make_env: Callable[[], VecEnv],
+    steps: int,
+    seed: int = 0,
+    out_dir="runs/train",
+    config: dict | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    save_every: int = 10,
+) -> dict:
     """Train until ``steps`` env steps (all environments together, counted across resumes) have been taken.
 
     Writes ``out_dir/progress.csv`` (a row per iteration), ``out_dir/tb`` (TensorBoard) and ``out_dir/checkpoint.pt``
@@ -49,13 +58,17 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
     if resume:
         saved = load_checkpoint(ckpt_path, expect=layout)
         if saved["algo"] != algo:
-            raise InputError(f"checkpoint was trained with {saved['algo']}, not {algo}", file=str(ckpt_path),
-                             key="algo")
+            raise InputError(
+                f"checkpoint was trained with {saved['algo']}, not {algo}", file=str(ckpt_path), key="algo"
+            )
         cfg_saved = saved_config(saved, ckpt_path)
         differ = [k for k in (config or {}) if getattr(cfg, k) != getattr(cfg_saved, k) and k not in LEG_SETTINGS]
         if differ:
-            raise InputError(f"resuming keeps the checkpoint's config; these settings differ: {', '.join(differ)}",
-                             file=str(ckpt_path), key="config")
+            raise InputError(
+                f"resuming keeps the checkpoint's config; these settings differ: {', '.join(differ)}",
+                file=str(ckpt_path),
+                key="config",
+            )
         cfg = replace(cfg_saved, **{k: getattr(cfg, k) for k in LEG_SETTINGS if k in (config or {})})
     learner = (DDPG if algo == "ddpg" else PPO)(env, cfg, seed)
     if saved is not None:
@@ -71,8 +84,14 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
     else:
         csv_path.unlink(missing_ok=True)
     tb = SummaryWriter(str(out / "tb"), purge_step=learner.env_steps + 1 if resume else None)
-    bar = tqdm(total=steps, initial=min(learner.env_steps, steps), disable=not progress, unit="step",
-               dynamic_ncols=True, desc=algo)
+    bar = tqdm(
+        total=steps,
+        initial=min(learner.env_steps, steps),
+        disable=not progress,
+        unit="step",
+        dynamic_ncols=True,
+        desc=algo,
+    )
     row, saved_at = None, learner.iteration
     try:
         while learner.env_steps < steps:
@@ -85,8 +104,12 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
                 if k not in ("iteration", "env_steps") and not math.isnan(v):
                     tb.add_scalar(f"train/{k}", v, learner.env_steps)
             bar.update(min(learner.env_steps, steps) - bar.n)
-            bar.set_postfix(it=learner.iteration, reward=f"{stats['episode_reward_mean']:.3g}",
-                            success=f"{stats['success_rate']:.2f}", refresh=False)
+            bar.set_postfix(
+                it=learner.iteration,
+                reward=f"{stats['episode_reward_mean']:.3g}",
+                success=f"{stats['success_rate']:.2f}",
+                refresh=False,
+            )
             if learner.iteration % save_every == 0:
                 save()
                 saved_at = learner.iteration
@@ -95,8 +118,7 @@ def train(algo: str, make_env: Callable[[], VecEnv], steps: int, seed: int = 0, 
     finally:
         tb.close()
         bar.close()
-    return {"checkpoint": str(ckpt_path), "iteration": learner.iteration, "env_steps": learner.env_steps,
-            "last": row}
+    return {"checkpoint": str(ckpt_path), "iteration": learner.iteration, "env_steps": learner.env_steps, "last": row}
 
 
 def _append_row(path: Path, row: dict) -> None:

@@ -82,8 +82,12 @@ class EpisodeLog:
         def mean(parts):
             return float(np.nanmean(np.concatenate(parts))) if n else float("nan")
 
-        out = {"episodes": n, "episode_reward_mean": mean(self.returns), "success_rate": mean(self.success),
-               "collision_rate": mean(self.collision)}
+        out = {
+            "episodes": n,
+            "episode_reward_mean": mean(self.returns),
+            "success_rate": mean(self.success),
+            "collision_rate": mean(self.collision),
+        }
         self.clear()
         return out
 
@@ -144,7 +148,10 @@ class PointGoalVecEnv:
         self.ret += reward
         self.ended = terminated | truncated
         nan = np.full(self.n_envs, np.nan)
-        info = {"episode_return": np.where(self.ended, self.ret, nan),
-                "episode_length": np.where(self.ended, self.t, nan),
-                "success": np.where(self.ended, success, nan), "collision": np.where(self.ended, collision, nan)}
+        info = {
+            "episode_return": np.where(self.ended, self.ret, nan),
+            "episode_length": np.where(self.ended, self.t, nan),
+            "success": np.where(self.ended, success, nan),
+            "collision": np.where(self.ended, collision, nan),
+        }
         return self._obs(), reward, terminated, truncated, restarted, info

@@ -46,22 +46,33 @@ class RewardConfig(BaseModel):
     r_collision: float = Field(-2000.0, description="Collision penalty (Eq. 18).")
     r_goal: float = Field(5000.0, description="Goal reward (Eq. 18).")
     d_collision_nm: float = Field(0.136, gt=0.0, description="Collision distance, nm (Eq. 18).")
-    d_goal_nm: float = Field(0.12, gt=0.0, description="Goal distance, nm (Eq. 18); also the floor of Eq. 20's "
-                                                       "γ_h / d.")
+    d_goal_nm: float = Field(
+        0.12, gt=0.0, description="Goal distance, nm (Eq. 18); also the floor of Eq. 20's γ_h / d."
+    )
     beta: float = Field(-0.35, description="Guided reward weight β (Eq. 19), per distance unit.")
-    guided_distance_unit: Literal["nm", "m"] = Field("m", description="Unit of the distances in Eq. 19 (docs/model.md: "
-                                                                      "in nm the term is too small to guide).")
+    guided_distance_unit: Literal["nm", "m"] = Field(
+        "m", description="Unit of the distances in Eq. 19 (docs/model.md: in nm the term is too small to guide)."
+    )
     gamma: float = Field(6.0, description="COLREGs reward weight γ (Eq. 20), per nm.")
     gamma_h: float = Field(2.0, description="COLREGs reward hyperparameter γ_h (Eq. 20), nm.")
     zeta: float = Field(-3.5, description="Ship domain reward weight ζ (Eq. 21; ξ in Table 2).")
-    domain_depth_scale_nm2: float = Field(4.0, gt=0.0, description="Divisor of the summed squared violation depths "
-                                                                   "(Eq. 21), nm².")
-    course_keeping: float = Field(0.0, ge=0.0, description="κ: weight of κ (cos ψ_e − 1) in the guided reward "
-                                  "while no TS is in the action area (not in the paper; 0 turns it off).")
-    land_clearance_nm: float = Field(0.0, ge=0.0, description="c: land nearer than this adds a penalty to Eq. 21's "
-                                     "term (not in the paper; 0 turns it off), nm.")
-    zeta_land: float = Field(-20.0, le=0.0, description="ζ_land: that penalty with the land at d_collision; it falls "
-                                                       "linearly to 0 at c.")
+    domain_depth_scale_nm2: float = Field(
+        4.0, gt=0.0, description="Divisor of the summed squared violation depths (Eq. 21), nm²."
+    )
+    course_keeping: float = Field(
+        0.0,
+        ge=0.0,
+        description="κ: weight of κ (cos ψ_e − 1) in the guided reward "
+        "while no TS is in the action area (not in the paper; 0 turns it off).",
+    )
+    land_clearance_nm: float = Field(
+        0.0,
+        ge=0.0,
+        description="c: land nearer than this adds a penalty to Eq. 21's term (not in the paper; 0 turns it off), nm.",
+    )
+    zeta_land: float = Field(
+        -20.0, le=0.0, description="ζ_land: that penalty with the land at d_collision; it falls linearly to 0 at c."
+    )
     eta: float = Field(0.008, description="Path optimisation weight η (Eq. 22).")
     eta_h: float = Field(5.0, gt=0.0, description="Path optimisation hyperparameter η_h (Eq. 22).")
 
@@ -85,9 +96,19 @@ def obstacle_distance(land_nm: np.ndarray, range_nm: np.ndarray, active: np.ndar
     return np.minimum(land_nm, np.where(others, range_nm, np.inf).min(axis=-1))
 
 
-def compute_rewards(d_obstacle_nm: np.ndarray, land_nm: np.ndarray, d_goal_nm: np.ndarray, prev_d_goal_nm: np.ndarray,
-                    steps: np.ndarray, radar_nm: np.ndarray, domain_radii: np.ndarray, compliance: np.ndarray,
-                    active: np.ndarray, heading_error: np.ndarray, cfg: RewardConfig) -> RewardTerms:
+def compute_rewards(
+    d_obstacle_nm: np.ndarray,
+    land_nm: np.ndarray,
+    d_goal_nm: np.ndarray,
+    prev_d_goal_nm: np.ndarray,
+    steps: np.ndarray,
+    radar_nm: np.ndarray,
+    domain_radii: np.ndarray,
+    compliance: np.ndarray,
+    active: np.ndarray,
+    heading_error: np.ndarray,
+    cfg: RewardConfig,
+) -> RewardTerms:
     """All of Eq. 18-23 for every ship, (B, N) each. Distances in nm; ``land_nm`` (B, N) the land part of
     ``d_obstacle_nm``, exact up to at least ``cfg.land_clearance_nm``; ``steps`` (B, N) is m of Eq. 22; ``radar_nm``
     and ``domain_radii`` (B, N, n) are ξ_i and r_θi; ``compliance`` (B, N, N) the ``Compliance`` of each observer
@@ -95,19 +116,61 @@ def compute_rewards(d_obstacle_nm: np.ndarray, land_nm: np.ndarray, d_goal_nm: n
     f64 = np.float64
     beta = cfg.beta * (NM if cfg.guided_distance_unit == "m" else 1.0)  # Eq. 19 with d in the chosen unit
     out = np.empty((6,) + np.shape(d_goal_nm))
-    _reward_kernel(*(np.ascontiguousarray(a, f64) for a in (d_obstacle_nm, land_nm, d_goal_nm, prev_d_goal_nm, steps,
-                                                              radar_nm, domain_radii)),
-                   np.ascontiguousarray(compliance, np.int8), np.ascontiguousarray(active, np.bool_),
-                   np.ascontiguousarray(heading_error, f64), cfg.r_collision, cfg.r_goal, cfg.d_collision_nm,
-                   cfg.d_goal_nm, beta, cfg.course_keeping, cfg.gamma, cfg.gamma_h, cfg.zeta,
-                   cfg.domain_depth_scale_nm2, cfg.land_clearance_nm, cfg.zeta_land, cfg.eta, cfg.eta_h, out)
+    _reward_kernel(
+        *(
+            np.ascontiguousarray(a, f64)
+            for a in (d_obstacle_nm, land_nm, d_goal_nm, prev_d_goal_nm, steps, radar_nm, domain_radii)
+        ),
+        np.ascontiguousarray(compliance, np.int8),
+        np.ascontiguousarray(active, np.bool_),
+        np.ascontiguousarray(heading_error, f64),
+        cfg.r_collision,
+        cfg.r_goal,
+        cfg.d_collision_nm,
+        cfg.d_goal_nm,
+        beta,
+        cfg.course_keeping,
+        cfg.gamma,
+        cfg.gamma_h,
+        cfg.zeta,
+        cfg.domain_depth_scale_nm2,
+        cfg.land_clearance_nm,
+        cfg.zeta_land,
+        cfg.eta,
+        cfg.eta_h,
+        out,
+    )
     return RewardTerms(*out)
 
 
 @numba.njit(cache=True)
-def _reward_kernel(d_obs, land, d_goal, prev_d_goal, steps, radar, radii, compliance, active, heading_error,
-                   r_collision, r_goal, d_collision, goal_radius, beta, kappa, gamma, gamma_h, zeta, depth_scale,
-                   clearance, zeta_land, eta, eta_h, out):
+def _reward_kernel(
+    d_obs,
+    land,
+    d_goal,
+    prev_d_goal,
+    steps,
+    radar,
+    radii,
+    compliance,
+    active,
+    heading_error,
+    r_collision,
+    r_goal,
+    d_collision,
+    goal_radius,
+    beta,
+    kappa,
+    gamma,
+    gamma_h,
+    zeta,
+    depth_scale,
+    clearance,
+    zeta_land,
+    eta,
+    eta_h,
+    out,
+):
     B, N = d_goal.shape
     for b in range(B):
         for i in range(N):

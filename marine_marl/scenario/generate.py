@@ -75,8 +75,11 @@ class WatersConfig(_Config):
     """Generated restricted waters. Lengths in nm; ``(low, high)`` pairs are uniform ranges."""
 
     side_nm: float = Field(8.0, gt=1.0, le=50.0, description="Side of the square chart box, centred on the origin.")
-    origin: tuple[float, float] = Field((0.0, 0.0), description="(lat, lon) of the local plane, for GeoJSON output; "
-                                                                "open sea far from any coast, so never a real chart.")
+    origin: tuple[float, float] = Field(
+        (0.0, 0.0),
+        description="(lat, lon) of the local plane, for GeoJSON output; "
+        "open sea far from any coast, so never a real chart.",
+    )
     shores_p: tuple[float, float, float] = Field((0.2, 0.45, 0.35), description="Probability of 0, 1, 2 shores.")
     shore_depth_nm: Range = Field((0.4, 1.6), description="How far a shore reaches in from its box edge.")
     shore_meander_nm: float = Field(0.35, ge=0.0, description="Amplitude of a coastline's meanders.")
@@ -85,17 +88,27 @@ class WatersConfig(_Config):
     channel_width_nm: Range = Field((0.6, 1.5), description="Width of the passage between the walls.")
     channel_length_nm: Range = Field((1.5, 3.5), description="Length of the walls along the passage.")
     channel_wall_nm: Range = Field((0.3, 1.0), description="Thickness of a free-standing wall.")
-    channel_closed_p: float = Field(0.5, ge=0.0, le=1.0, description="Probability that the walls run out past the "
-                                                                     "box, so the passage is the only way through.")
+    channel_closed_p: float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="Probability that the walls run out past the box, so the passage is the only way through.",
+    )
     channel_meander_nm: float = Field(0.06, ge=0.0, description="Meander of the walls' faces (roughly parallel).")
     n_islands: IntRange = Field((2, 7), description="Number of islands.")
     island_radius_nm: Range = Field((0.15, 0.7), description="Mean radius of an island.")
-    island_roughness: float = Field(0.3, ge=0.0, lt=1.0, description="Radial harmonics' amplitude, fraction of the "
-                                                                     "radius (0 gives discs).")
-    min_passage_nm: float = Field(0.5, gt=0.0, description="Narrower water is closed off (morphological opening): "
-                                                           "no passage a ship could not use.")
-    land_fraction: Range = Field((0.12, 0.6), description="Accepted share of the box that is land (restricted but "
-                                                          "navigable); other draws are retried.")
+    island_roughness: float = Field(
+        0.3, ge=0.0, lt=1.0, description="Radial harmonics' amplitude, fraction of the radius (0 gives discs)."
+    )
+    min_passage_nm: float = Field(
+        0.5,
+        gt=0.0,
+        description="Narrower water is closed off (morphological opening): no passage a ship could not use.",
+    )
+    land_fraction: Range = Field(
+        (0.12, 0.6),
+        description="Accepted share of the box that is land (restricted but navigable); other draws are retried.",
+    )
     vertex_spacing_nm: float = Field(0.05, gt=0.0, description="Spacing of drawn coastline vertices.")
     simplify_nm: float = Field(0.005, ge=0.0, description="Simplification tolerance of the final water polygon.")
     max_tries: int = Field(100, ge=1, description="Draws before giving up.")
@@ -106,10 +119,17 @@ class GoalConfig(_Config):
 
     min_nm: float = Field(1.5, ge=0.0, description="Least straight distance from the ship.")
     max_nm: float = Field(4.0, gt=0.0, description="Greatest straight distance from the ship.")
-    clearance_nm: float = Field(0.25, gt=0.0, description="Least distance from land or the chart edge: d_collision "
-                                                          "0.136 nm plus a margin, as for the verification charts.")
-    reach_clearance_nm: float = Field(0.2, gt=0.0, description="The ship must be able to reach the goal on a path "
-                                                               "keeping this far from land (> d_collision).")
+    clearance_nm: float = Field(
+        0.25,
+        gt=0.0,
+        description="Least distance from land or the chart edge: d_collision "
+        "0.136 nm plus a margin, as for the verification charts.",
+    )
+    reach_clearance_nm: float = Field(
+        0.2,
+        gt=0.0,
+        description="The ship must be able to reach the goal on a path keeping this far from land (> d_collision).",
+    )
     batch: int = Field(64, ge=1, description="Candidates drawn at once.")
     rounds: int = Field(20, ge=1, description="Batches before falling back to the nearest point in scope.")
 
@@ -128,33 +148,54 @@ class GeneratorConfig(_Config):
     waters: WatersConfig = Field(default_factory=WatersConfig)
     os_goal: GoalConfig = Field(GoalConfig(min_nm=2.0, max_nm=5.0), description="The OS's start-to-goal distance.")
     os_speed_kn: float = Field(14.0, gt=0.0, description="The OS's speed outside the action area (§3.3.2).")
-    blocked_route_p: float = Field(0.5, ge=0.0, le=1.0, description="Probability of preferring a goal whose "
-                                                                    "straight line from the start crosses land.")
+    blocked_route_p: float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="Probability of preferring a goal whose straight line from the start crosses land.",
+    )
     ts_speed_kn: Range = Field((2.0, 10.0), description="TS speeds.")
-    ts_controllers: dict[str, float] = Field({"constant": 1.0}, description="TS controller mix: name -> weight "
-                                                                            "(e.g. constant and colregs).")
+    ts_controllers: dict[str, float] = Field(
+        {"constant": 1.0}, description="TS controller mix: name -> weight (e.g. constant and colregs)."
+    )
     encounters: dict[str, float] = Field({e: 1.0 for e in ENCOUNTERS}, description="Encounter mix: name -> weight.")
-    encounter_along: Range = Field((0.3, 0.9), description="Where the TS meets the OS, as a fraction of the length of "
-                                                           "the OS's route.")
+    encounter_along: Range = Field(
+        (0.3, 0.9), description="Where the TS meets the OS, as a fraction of the length of the OS's route."
+    )
     course_jitter_deg: float = Field(10.0, ge=0.0, description="Spread of head-on and overtaking courses.")
     crossing_angle_deg: Range = Field((45.0, 135.0), description="Course difference of crossing TSs.")
-    overtaken_speed_ratio: float = Field(0.6, gt=0.0, lt=1.0, description="A TS the OS overtakes is at most this "
-                                                                          "fraction of the OS's speed.")
+    overtaken_speed_ratio: float = Field(
+        0.6, gt=0.0, lt=1.0, description="A TS the OS overtakes is at most this fraction of the OS's speed."
+    )
     ts_beyond_nm: Range = Field((1.0, 3.0), description="How far a TS's goal lies past the meeting point.")
-    ts_route_clearance_nm: float = Field(0.25, gt=0.0, description="Least clearance of a TS's straight route (a "
-                                                                   "constant TS goes straight).")
-    start_separation: float = Field(3.0, gt=1.0, description="Ships start, and stay for clear_start_s, more than "
-                                                             "this many collision distances apart.")
-    clear_start_s: float = Field(60.0, ge=0.0, description="Sailing straight at their start speeds, no two ships "
-                                                           "come within start_separation in this time.")
+    ts_route_clearance_nm: float = Field(
+        0.25, gt=0.0, description="Least clearance of a TS's straight route (a constant TS goes straight)."
+    )
+    start_separation: float = Field(
+        3.0,
+        gt=1.0,
+        description="Ships start, and stay for clear_start_s, more than this many collision distances apart.",
+    )
+    clear_start_s: float = Field(
+        60.0,
+        ge=0.0,
+        description="Sailing straight at their start speeds, no two ships come within start_separation in this time.",
+    )
     weather: bool = Field(False, description="Table 2 wind and waves; off: training is in still water (§4.1).")
     route_cell_nm: float = Field(0.05, gt=0.0, description="Grid cell of the OS's route search.")
-    os_waypoints: bool = Field(False, description="The OS is given its route's turning points as waypoints, a voyage "
-                                                  "plan to follow to its goal; off: the goal alone (§4.2).")
+    os_waypoints: bool = Field(
+        False,
+        description="The OS is given its route's turning points as waypoints, a voyage "
+        "plan to follow to its goal; off: the goal alone (§4.2).",
+    )
     max_tries: int = Field(50, ge=1, description="OS placements before giving up.")
     ts_tries: int = Field(200, ge=1, description="Draws per TS before a new OS placement.")
-    traffic_tries: int = Field(10, ge=1, description="Draws per TS entering as traffic (``meet_again``); when all fail "
-                                                     "it stays offstage and tries again at its next arrival.")
+    traffic_tries: int = Field(
+        10,
+        ge=1,
+        description="Draws per TS entering as traffic (``meet_again``); when all fail "
+        "it stays offstage and tries again at its next arrival.",
+    )
 
     @field_validator("encounters")
     @classmethod
@@ -200,10 +241,12 @@ def _chart_cache(chart: Chart, key, make):
 
 def _eroded(chart: Chart, r: float):
     """Points at least ``r`` nm from land or the chart edge (water eroded by r), prepared for fast queries."""
+
     def make():
         g = chart.water.buffer(-r)
         shapely.prepare(g)
         return g
+
     return _chart_cache(chart, ("eroded", round(r, 9)), make)
 
 
@@ -293,11 +336,13 @@ def _waters(seed: int, purpose: str, cfg: WatersConfig) -> tuple[Chart, str]:
         water = _largest(shapely.make_valid(_largest(water).simplify(cfg.simplify_nm)))  # one connected body
         lo, hi = cfg.land_fraction
         if not water.is_empty and lo <= 1.0 - water.area / box.area <= hi:
-            chart = Chart(name=f"generated_{purpose}_{seed}", water=water, box=box,
-                          projection=LocalProjection(*cfg.origin))
+            chart = Chart(
+                name=f"generated_{purpose}_{seed}", water=water, box=box, projection=LocalProjection(*cfg.origin)
+            )
             return chart, ", ".join(kinds)
-    raise GenerationError(f"no waters with a land fraction in {cfg.land_fraction} after {cfg.max_tries} draws "
-                          f"({purpose} seed {seed})")
+    raise GenerationError(
+        f"no waters with a land fraction in {cfg.land_fraction} after {cfg.max_tries} draws ({purpose} seed {seed})"
+    )
 
 
 def generate_waters(seed: int, purpose: Purpose = "train", cfg: WatersConfig | None = None) -> Chart:
@@ -340,7 +385,7 @@ class GoalSampler:
     def candidates(self, pos, rng: np.random.Generator) -> np.ndarray:
         """(k, 2) goals in scope drawn in one batch, k from 0 to ``batch``: uniform over the annulus, then filtered."""
         c, pos = self.cfg, np.asarray(pos, dtype=float)
-        r = np.sqrt(rng.uniform(c.min_nm ** 2, c.max_nm ** 2, size=c.batch))
+        r = np.sqrt(rng.uniform(c.min_nm**2, c.max_nm**2, size=c.batch))
         th = rng.uniform(0.0, 2.0 * np.pi, size=c.batch)
         pts = pos + np.column_stack([r * np.sin(th), r * np.cos(th)])
         return pts[self._valid(pts, self.part_of(pos))]
@@ -394,7 +439,7 @@ def _dilate8(m: np.ndarray) -> np.ndarray:
     out = np.zeros_like(m)
     for dy in (0, 1, 2):
         for dx in (0, 1, 2):
-            out |= p[dy:dy + m.shape[0], dx:dx + m.shape[1]]
+            out |= p[dy : dy + m.shape[0], dx : dx + m.shape[1]]
     return out
 
 
@@ -419,8 +464,10 @@ def water_route(chart: Chart, a, b, clearance_nm: float = 0.2, cell_nm: float = 
     xs, ys, free = _chart_cache(chart, ("route_grid", round(clearance_nm, 9), cell_nm), make_grid)
 
     def cell(p):  # (row, column) of the grid cell holding p
-        return (int(np.clip((p[1] - y0) // cell_nm, 0, len(ys) - 1)),
-                int(np.clip((p[0] - x0) // cell_nm, 0, len(xs) - 1)))
+        return (
+            int(np.clip((p[1] - y0) // cell_nm, 0, len(ys) - 1)),
+            int(np.clip((p[0] - x0) // cell_nm, 0, len(xs) - 1)),
+        )
 
     ia, ib = cell(a), cell(b)
     if not (free[ia] and free[ib]):
@@ -438,8 +485,12 @@ def water_route(chart: Chart, a, b, clearance_nm: float = 0.2, cell_nm: float = 
     # walk back from b, each step to a neighbour one closer, the one nearest a as the tie-break
     path, (i, j) = [b], ib
     while dist[i, j] > 0:
-        nb = [(i + di, j + dj) for di in (-1, 0, 1) for dj in (-1, 0, 1)
-              if 0 <= i + di < free.shape[0] and 0 <= j + dj < free.shape[1] and dist[i + di, j + dj] == dist[i, j] - 1]
+        nb = [
+            (i + di, j + dj)
+            for di in (-1, 0, 1)
+            for dj in (-1, 0, 1)
+            if 0 <= i + di < free.shape[0] and 0 <= j + dj < free.shape[1] and dist[i + di, j + dj] == dist[i, j] - 1
+        ]
         i, j = min(nb, key=lambda c: (xs[c[1]] - a[0]) ** 2 + (ys[c[0]] - a[1]) ** 2)
         path.append(np.array([xs[j], ys[i]]))
     path[-1] = a
@@ -447,7 +498,7 @@ def water_route(chart: Chart, a, b, clearance_nm: float = 0.2, cell_nm: float = 
     # string pulling: from each kept point, jump to the farthest point still in sight
     out, i = [pts[0]], 0
     while i < len(pts) - 1:
-        rest = pts[i + 1:]
+        rest = pts[i + 1 :]
         lines = shapely.linestrings(np.stack([np.broadcast_to(pts[i], rest.shape), rest], axis=1))
         seen = np.flatnonzero(shapely.covers(relaxed, lines))
         i = i + 1 + (int(seen[-1]) if len(seen) else 0)
@@ -469,7 +520,7 @@ def _min_separation(p0: np.ndarray, v0: np.ndarray, ps: np.ndarray, vs: np.ndarr
     """Least distance (nm) between a ship at p0 with velocity v0 (nm/h) and ships ps, vs, sailing straight for the
     horizon."""
     dp, dv = ps - p0, vs - v0
-    vv = (dv ** 2).sum(axis=1)
+    vv = (dv**2).sum(axis=1)
     t = np.clip(-(dp * dv).sum(axis=1) / np.where(vv > 0, vv, 1.0), 0.0, horizon_h)
     return float(np.hypot(*(dp + dv * t[:, None]).T).min())
 
@@ -478,9 +529,12 @@ def _ts_course(rng, encounter: str, os_course: float, cfg: GeneratorConfig) -> f
     """The TS's compass course (rad) for an encounter with the OS sailing ``os_course``."""
     jitter = math.radians(rng.uniform(-cfg.course_jitter_deg, cfg.course_jitter_deg))
     cross = math.radians(_uniform(rng, cfg.crossing_angle_deg))
-    delta = {"head_on": math.pi + jitter, "overtaking": jitter,
-             "crossing_give_way": -cross,  # from the OS's starboard side, heading across to port
-             "crossing_stand_on": cross}[encounter]
+    delta = {
+        "head_on": math.pi + jitter,
+        "overtaking": jitter,
+        "crossing_give_way": -cross,  # from the OS's starboard side, heading across to port
+        "crossing_stand_on": cross,
+    }[encounter]
     return os_course + delta
 
 
@@ -539,8 +593,14 @@ class Placement(NamedTuple):
     encounters: list[str]
 
 
-def place_ships(chart: Chart, seed: int, n_ts: int, purpose: Purpose = "train", cfg: GeneratorConfig | None = None,
-                os_controller: str = "external") -> Placement:
+def place_ships(
+    chart: Chart,
+    seed: int,
+    n_ts: int,
+    purpose: Purpose = "train",
+    cfg: GeneratorConfig | None = None,
+    os_controller: str = "external",
+) -> Placement:
     """The OS (``os``, ``cfg.os_speed_kn``) and ``n_ts`` TSs (``ts1``..) in ``chart``, drawn from the ships' stream of
     (purpose, seed). The OS's goal is in scope and reachable with ``cfg.os_goal.reach_clearance_nm``; each TS meets the
     OS on its route head-on, crossing from either side or being overtaken, with a straight route clear of land, and
@@ -560,9 +620,19 @@ def place_ships(chart: Chart, seed: int, n_ts: int, purpose: Purpose = "train", 
         os_course = math.atan2(*(route[1] - route[0]))
         placed = [(start, _unit(os_course) * cfg.os_speed_kn)]  # positions (nm) and velocities (nm/h)
         waypoints = [tuple(np.round(p, 4)) for p in route[1:-1]] if cfg.os_waypoints else []
-        ships = [Ship(id="os", role="own", start=tuple(start), goal=tuple(goal), waypoints=waypoints,
-                      waypoints_in_sight=bool(waypoints), speed_kn=cfg.os_speed_kn,
-                      heading_deg=round(math.degrees(os_course) % 360.0, 2), controller=os_controller)]
+        ships = [
+            Ship(
+                id="os",
+                role="own",
+                start=tuple(start),
+                goal=tuple(goal),
+                waypoints=waypoints,
+                waypoints_in_sight=bool(waypoints),
+                speed_kn=cfg.os_speed_kn,
+                heading_deg=round(math.degrees(os_course) % 360.0, 2),
+                controller=os_controller,
+            )
+        ]
         encounters = []
         for k in range(n_ts):
             ts = _place_ts(rng, chart, route, placed, cfg, d_sep, cfg.ts_tries)
@@ -573,16 +643,25 @@ def place_ships(chart: Chart, seed: int, n_ts: int, purpose: Purpose = "train", 
             placed.append((ts_start, _unit(course) * speed))
             encounters.append(encounter)
             controller = controllers[rng.choice(len(controllers), p=cw / cw.sum())]
-            ships.append(Ship(id=f"ts{k + 1}", role="target", start=tuple(ts_start), goal=tuple(ts_goal),
-                              heading_deg=round(math.degrees(course) % 360.0, 2), speed_kn=speed,
-                              controller=controller))
+            ships.append(
+                Ship(
+                    id=f"ts{k + 1}",
+                    role="target",
+                    start=tuple(ts_start),
+                    goal=tuple(ts_goal),
+                    heading_deg=round(math.degrees(course) % 360.0, 2),
+                    speed_kn=speed,
+                    controller=controller,
+                )
+            )
         if len(ships) == n_ts + 1:
             return Placement(ships, encounters)
     raise GenerationError(f"could not place the OS and {n_ts} TSs in {chart.name} after {cfg.max_tries} tries")
 
 
-def meet_again(chart: Chart, rng, own_pos, own_course: float, ahead_nm: float, others: list,
-               cfg: GeneratorConfig | None = None):
+def meet_again(
+    chart: Chart, rng, own_pos, own_course: float, ahead_nm: float, others: list, cfg: GeneratorConfig | None = None
+):
     """A new TS track (start, goal, speed_kn) on a collision course with the OS's present motion: it meets the OS on
     the line ``ahead_nm`` long down its course ``own_course`` (rad) from ``own_pos``, drawn as ``place_ships`` draws
     a TS on the route and clear of ``others``, [(position nm, velocity nm/h)]. None when ``ahead_nm`` is under
@@ -600,8 +679,7 @@ def _start_separation_nm(cfg: GeneratorConfig) -> float:
     return cfg.start_separation * Scenario.model_fields["collision_distance_nm"].default
 
 
-def generate_scenario(seed: int, n_ts: int, purpose: Purpose = "train",
-                      cfg: GeneratorConfig | None = None) -> Scenario:
+def generate_scenario(seed: int, n_ts: int, purpose: Purpose = "train", cfg: GeneratorConfig | None = None) -> Scenario:
     """A scenario in the generated waters of (purpose, seed): the OS (``os``, external, 14 kn) and ``n_ts`` TSs
     (``ts1``..) that meet it on its route head-on, crossing from either side or being overtaken (``place_ships``).
 
@@ -612,12 +690,28 @@ def generate_scenario(seed: int, n_ts: int, purpose: Purpose = "train",
     if n_ts < 0:
         raise ValueError(f"n_ts must be >= 0, got {n_ts}")
     chart, kinds = _waters(int(seed), purpose, cfg.waters)
-    return scenario_in(chart, cfg.waters.origin, seed, n_ts, purpose, cfg, name=f"gen_{purpose}_{seed}_ts{n_ts}",
-                       about=f"Generated restricted waters ({purpose} seed {seed}: {kinds}")
+    return scenario_in(
+        chart,
+        cfg.waters.origin,
+        seed,
+        n_ts,
+        purpose,
+        cfg,
+        name=f"gen_{purpose}_{seed}_ts{n_ts}",
+        about=f"Generated restricted waters ({purpose} seed {seed}: {kinds}",
+    )
 
 
-def scenario_in(chart: Chart, origin: tuple[float, float], seed: int, n_ts: int, purpose: Purpose = "train",
-                cfg: GeneratorConfig | None = None, name: str | None = None, about: str | None = None) -> Scenario:
+def scenario_in(
+    chart: Chart,
+    origin: tuple[float, float],
+    seed: int,
+    n_ts: int,
+    purpose: Purpose = "train",
+    cfg: GeneratorConfig | None = None,
+    name: str | None = None,
+    about: str | None = None,
+) -> Scenario:
     """A scenario in ``chart`` (its local plane at ``origin`` = (lat, lon)) with the ships ``place_ships`` draws for
     (purpose, seed), the chart attached; ``about`` opens the description."""
     cfg = cfg or GeneratorConfig()
@@ -626,12 +720,13 @@ def scenario_in(chart: Chart, origin: tuple[float, float], seed: int, n_ts: int,
     ships, encounters = place_ships(chart, seed, n_ts, purpose, cfg)
     own = ships[0]
     blocked = "" if chart.segment_clear(own.start, own.goal) else ", straight route blocked"
-    sc = Scenario(name=name,
-                  description=f"{about}{blocked}); "
-                              f"{n_ts} TSs: {', '.join(encounters) or 'none'}",
-                  origin=Origin(lat=origin[0], lon=origin[1]),
-                  disturbances=Disturbances.table2() if cfg.weather else Disturbances(),
-                  ships=ships)
+    sc = Scenario(
+        name=name,
+        description=f"{about}{blocked}); {n_ts} TSs: {', '.join(encounters) or 'none'}",
+        origin=Origin(lat=origin[0], lon=origin[1]),
+        disturbances=Disturbances.table2() if cfg.weather else Disturbances(),
+        ships=ships,
+    )
     sc._chart = chart
     return sc
 
@@ -656,8 +751,12 @@ def chart_geojson(chart: Chart, overhang_nm: float = 0.1) -> dict:
         return np.round(np.column_stack([lon, lat]), 6)
 
     land = chart.box.buffer(overhang_nm, join_style="mitre").difference(chart.water)
-    props = {"kind": "land", "level": 1, "source": f"generated by marine_marl.scenario.generate ({chart.name})",
-             "licence": "MIT"}
+    props = {
+        "kind": "land",
+        "level": 1,
+        "source": f"generated by marine_marl.scenario.generate ({chart.name})",
+        "licence": "MIT",
+    }
     features = []
     for poly in shapely.get_parts(land):
         fixed = shapely.get_parts(shapely.make_valid(shapely.transform(poly, to_lonlat)))

@@ -87,18 +87,22 @@ def load_scenario_text(text: str, file: str = "<string>", base_dir: Path | None 
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         problem = getattr(e, "problem", None) or str(e)
-        raise ScenarioError([InputError(f"invalid YAML: {problem}", file=file,
-                                        line=mark.line + 1 if mark else None)]) from None
+        raise ScenarioError(
+            [InputError(f"invalid YAML: {problem}", file=file, line=mark.line + 1 if mark else None)]
+        ) from None
     if not isinstance(data, dict):
-        raise ScenarioError([InputError("a scenario file must be a mapping of keys (name, ships, ...)", file=file,
-                                        line=1)])
+        raise ScenarioError(
+            [InputError("a scenario file must be a mapping of keys (name, ships, ...)", file=file, line=1)]
+        )
     index, dups = _line_index(node)
     errors = [InputError("duplicate key", file=file, key=_key_path(p), line=ln) for p, ln in dups]
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as e:
-        errors += [InputError(_describe(err), file=file, key=_key_path(err["loc"]) or None,
-                              line=_line_of(index, err["loc"])) for err in e.errors()]
+        errors += [
+            InputError(_describe(err), file=file, key=_key_path(err["loc"]) or None, line=_line_of(index, err["loc"]))
+            for err in e.errors()
+        ]
         raise ScenarioError(errors) from None
     scenario._base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
     errors += _check_semantics(scenario, file, index)
@@ -120,8 +124,9 @@ def _check_semantics(sc: Scenario, file: str, index: dict) -> list[InputError]:
             err(e.problem, "ships", i, "vessel")
         else:
             if ship.speed_kn > vt.max_speed_kn:
-                err(f"{ship.speed_kn} kn is above the {vt.name} maximum of {vt.max_speed_kn} kn", "ships", i,
-                    "speed_kn")
+                err(
+                    f"{ship.speed_kn} kn is above the {vt.name} maximum of {vt.max_speed_kn} kn", "ships", i, "speed_kn"
+                )
         problem = controller_problem(ship.controller, sc._base_dir)
         if problem:
             err(problem, "ships", i, "controller")
@@ -144,14 +149,21 @@ def _check_semantics(sc: Scenario, file: str, index: dict) -> list[InputError]:
             elif not chart.is_water(*p):
                 err(f"{list(p)} nm is on land", *loc)
             elif key == "start" and chart.distance_to_land(*p) <= d_col:
-                err(f"{list(p)} nm is within the collision distance ({d_col} nm) of land: the ship would start "
-                    f"grounded", *loc)
+                err(
+                    f"{list(p)} nm is within the collision distance ({d_col} nm) of land: the ship would start "
+                    f"grounded",
+                    *loc,
+                )
 
     starts = np.array([s.start for s in sc.ships])
     gap = np.hypot(*(starts[:, None, :] - starts[None, :, :]).transpose(2, 0, 1))
     for i in range(len(sc.ships)):
         for j in range(i):
             if gap[i, j] <= d_col:
-                err(f"starts {gap[i, j]:.3f} nm from {sc.ships[j].id}, within the collision distance ({d_col} nm)",
-                    "ships", i, "start")
+                err(
+                    f"starts {gap[i, j]:.3f} nm from {sc.ships[j].id}, within the collision distance ({d_col} nm)",
+                    "ships",
+                    i,
+                    "start",
+                )
     return errors

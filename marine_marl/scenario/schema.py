@@ -28,22 +28,29 @@ class Origin(_Strict):
 
 
 class Ship(_Strict):
-    id: str = Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$", max_length=32,
-                    description="Agent name in the environment, e.g. os, ts1.")
+    id: str = Field(
+        pattern=r"^[A-Za-z][A-Za-z0-9_]*$", max_length=32, description="Agent name in the environment, e.g. os, ts1."
+    )
     role: Literal["own", "target"] = Field(description="own: the ship under test (OS); target: a TS.")
     vessel: str = Field("usv7m", description="Vessel type (marine_marl/vessel/types/NAME.yaml).")
     start: Point = Field(description="Start position [x, y], nm (x east, y north).")
     goal: Point | None = Field(None, description="Goal [x, y], nm. Default: the last waypoint.")
-    waypoints: list[Point] = Field(default_factory=list,
-                                   description="Points to pass before the goal, nm; the route is waypoints then goal.")
-    waypoints_in_sight: bool = Field(False, description="Steer for the farthest route point in sight (the env's "
-                                     "route_sight_clearance_nm) instead of each in turn: a voyage plan's turning "
-                                     "points, which a ship pushed off its route need not go back to.")
-    heading_deg: float | None = Field(None, description="Initial heading, compass deg. Default: toward the route's "
-                                                        "first point.")
+    waypoints: list[Point] = Field(
+        default_factory=list, description="Points to pass before the goal, nm; the route is waypoints then goal."
+    )
+    waypoints_in_sight: bool = Field(
+        False,
+        description="Steer for the farthest route point in sight (the env's "
+        "route_sight_clearance_nm) instead of each in turn: a voyage plan's turning "
+        "points, which a ship pushed off its route need not go back to.",
+    )
+    heading_deg: float | None = Field(
+        None, description="Initial heading, compass deg. Default: toward the route's first point."
+    )
     speed_kn: float = Field(ge=0.0, description="Initial and commanded speed, kn.")
-    controller: str = Field("constant", description="constant, waypoints, colregs, dwa, apf, vo, external, or "
-                                                    "policy:PATH.")
+    controller: str = Field(
+        "constant", description="constant, waypoints, colregs, dwa, apf, vo, external, or policy:PATH."
+    )
 
     @model_validator(mode="after")
     def _normalise_route(self):
@@ -71,10 +78,12 @@ class Scenario(_Strict):
     name: str = Field(min_length=1, description="Short name, used in output files.")
     description: str = Field("", description="What the scenario tests.")
     map: str | None = Field(None, description="GeoJSON chart, relative to this file; omit for open water.")
-    origin: Origin | None = Field(None, description="Local plane origin (lat, lon). Required with a map; "
-                                                    "default (0, 0) in open water.")
-    open_water_half_width_nm: float = Field(10.0, gt=0.0, le=200.0,
-                                            description="Open water only: half width of the square world, nm.")
+    origin: Origin | None = Field(
+        None, description="Local plane origin (lat, lon). Required with a map; default (0, 0) in open water."
+    )
+    open_water_half_width_nm: float = Field(
+        10.0, gt=0.0, le=200.0, description="Open water only: half width of the square world, nm."
+    )
     dt_s: float = Field(5.0, gt=0.0, le=60.0, description="Decision interval, s (Modelling 8).")
     max_steps: int = Field(1000, ge=1, le=100_000, description="Step cap (Table 2 m_max).")
     collision_distance_nm: float = Field(0.136, gt=0.0, description="d_collision (Table 2), nm.")

@@ -49,9 +49,17 @@ def _random_ships(rng, centre, n_envs, n_ships, length_nm):
     return pos, heading, vel, speed
 
 
-def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, length_nm: float = 40.0,
-                  cell_nm: float = 0.2, parallel: bool = False, n_states: int = 16, repeats: int = 20,
-                  seed: int = 0) -> dict:
+def bench_sensing(
+    n_envs: int = 256,
+    n_ships: int = 5,
+    n_segments: int = 4000,
+    length_nm: float = 40.0,
+    cell_nm: float = 0.2,
+    parallel: bool = False,
+    n_states: int = 16,
+    repeats: int = 20,
+    seed: int = 0,
+) -> dict:
     """Time radar, domain, encounters and rewards over ``n_states`` random fleets in a synthetic channel, each
     ``repeats`` times. Returns microseconds per call of each part, per agent-step, and agent-steps per second.
 
@@ -59,8 +67,13 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
     GSHHG Nanjing-Zhenjiang chart (1138 segments, median 0.3 nm), so the figures are on the safe side."""
     segments, centre = synthetic_channel(n_segments, length_nm, seed=seed)
     grid = SegmentGrid.build(segments, cell_nm)
-    radar, domain, enc_cfg, area, rewards = RadarConfig(), DomainConfig(), EncounterConfig(), ActionAreaConfig(), \
-        RewardConfig()
+    radar, domain, enc_cfg, area, rewards = (
+        RadarConfig(),
+        DomainConfig(),
+        EncounterConfig(),
+        ActionAreaConfig(),
+        RewardConfig(),
+    )
     bearings = radar.bearings()
     rng = np.random.default_rng(seed)
     fleets = [_random_ships(rng, centre, n_envs, n_ships, length_nm) for _ in range(n_states)]
@@ -68,8 +81,11 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
     active = np.ones((n_envs, n_ships), dtype=bool)
     steps = np.full((n_envs, n_ships), 100)
     state, report = EncounterState.zeros(n_envs, n_ships), EncounterReport.empty(n_envs, n_ships)
-    radar_out = (np.empty((n_envs, n_ships, radar.n_lines)), np.empty((n_envs, n_ships, radar.n_lines), np.int8),
-                 np.empty((n_envs, n_ships, radar.n_lines), np.int32))
+    radar_out = (
+        np.empty((n_envs, n_ships, radar.n_lines)),
+        np.empty((n_envs, n_ships, radar.n_lines), np.int8),
+        np.empty((n_envs, n_ships, radar.n_lines), np.int32),
+    )
     land = np.empty((n_envs, n_ships))
     d_goal = np.full((n_envs, n_ships), 2.0)
     heading_error = np.full((n_envs, n_ships), 0.3)
@@ -84,8 +100,19 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
         assess_encounters(pos, vel, heading, active, radii, state, enc_cfg, area, out=report)
         t3 = time.perf_counter()
         grid.nearest_distance(chart_id, pos, active, rewards.d_collision_nm, out=land)
-        compute_rewards(obstacle_distance(land, report.range_nm, active), land, d_goal, d_goal + 0.01, steps, lengths,
-                        radii, report.compliance, active, heading_error, rewards)
+        compute_rewards(
+            obstacle_distance(land, report.range_nm, active),
+            land,
+            d_goal,
+            d_goal + 0.01,
+            steps,
+            lengths,
+            radii,
+            report.compliance,
+            active,
+            heading_error,
+            rewards,
+        )
         t4 = time.perf_counter()
         clock += np.array([t1 - t0, t2 - t1, t3 - t2, t4 - t3])
 
@@ -97,6 +124,17 @@ def bench_sensing(n_envs: int = 256, n_ships: int = 5, n_segments: int = 4000, l
     per_call = clock / (repeats * n_states) * 1e6
     agent_steps = n_envs * n_ships
     total = per_call.sum()
-    return {"n_envs": n_envs, "n_ships": n_ships, "n_segments": len(segments), "cell_nm": cell_nm, "parallel": parallel,
-            "radar_us": per_call[0], "domain_us": per_call[1], "encounter_us": per_call[2], "rewards_us": per_call[3],
-            "total_us": total, "per_agent_step_us": total / agent_steps, "agent_steps_per_s": agent_steps / total * 1e6}
+    return {
+        "n_envs": n_envs,
+        "n_ships": n_ships,
+        "n_segments": len(segments),
+        "cell_nm": cell_nm,
+        "parallel": parallel,
+        "radar_us": per_call[0],
+        "domain_us": per_call[1],
+        "encounter_us": per_call[2],
+        "rewards_us": per_call[3],
+        "total_us": total,
+        "per_agent_step_us": total / agent_steps,
+        "agent_steps_per_s": agent_steps / total * 1e6,
+    }

@@ -72,22 +72,34 @@ class Compliance(IntEnum):
 class EncounterConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    head_on_bearing_deg: float = Field(6.0, gt=0.0, lt=90.0, description="Head-on: each ship within this of the "
-                                                                          "other's bow, deg.")
-    abaft_beam_deg: float = Field(22.5, ge=0.0, lt=90.0, description="Overtaking: more than this abaft the beam, "
-                                                                     "deg (Rule 13).")
+    head_on_bearing_deg: float = Field(
+        6.0, gt=0.0, lt=90.0, description="Head-on: each ship within this of the other's bow, deg."
+    )
+    abaft_beam_deg: float = Field(
+        22.5, ge=0.0, lt=90.0, description="Overtaking: more than this abaft the beam, deg (Rule 13)."
+    )
     alteration_deg: float = Field(30.0, gt=0.0, description="A readily apparent course alteration, deg (Rule 8(b)).")
-    speed_reduction_frac: float = Field(0.5, gt=0.0, le=1.0, description="Give-way: slowing by this fraction of the "
-                                                                         "start speed is an action.")
+    speed_reduction_frac: float = Field(
+        0.5, gt=0.0, le=1.0, description="Give-way: slowing by this fraction of the start speed is an action."
+    )
     stand_on_course_deg: float = Field(5.0, gt=0.0, description="Stand-on: heading kept within this, deg.")
     stand_on_speed_kn: float = Field(1.0, gt=0.0, description="Stand-on: speed kept within this, kn.")
-    safe_cpa_nm: float = Field(1.0, gt=0.0, description="Predicted CPA with no risk of collision, nm: above Table "
-                                                        "3's crossing (0.8 nm, where the OS still gives way).")
-    course_window_s: float = Field(20.0, ge=0.0, description="The course judged is the mean heading over this "
-                                                            "long, s (the World keeps it; 0: the heading itself).")
+    safe_cpa_nm: float = Field(
+        1.0,
+        gt=0.0,
+        description="Predicted CPA with no risk of collision, nm: above Table "
+        "3's crossing (0.8 nm, where the OS still gives way).",
+    )
+    course_window_s: float = Field(
+        20.0,
+        ge=0.0,
+        description="The course judged is the mean heading over this "
+        "long, s (the World keeps it; 0: the heading itself).",
+    )
     multi_ship_min: int = Field(2, ge=2, description="TSs in the action area that make a multi-ship encounter.")
-    still_speed_kn: float = Field(1e-9, gt=0.0, description="Relative speeds below this count as zero: TCPA 0, DCPA "
-                                                            "the range.")
+    still_speed_kn: float = Field(
+        1e-9, gt=0.0, description="Relative speeds below this count as zero: TCPA 0, DCPA the range."
+    )
 
 
 @dataclass(eq=False)
@@ -130,15 +142,37 @@ class EncounterReport:
     @classmethod
     def empty(cls, n_envs: int, n_ships: int) -> EncounterReport:
         pair, ship = (n_envs, n_ships, n_ships), (n_envs, n_ships)
-        dtypes = {"in_action_area": np.bool_, "immediate_danger": np.bool_, "situation": np.int8,
-                  "compliance": np.int8, "n_in_action_area": np.int64, "multi_ship": np.bool_, "in_danger": np.bool_}
-        return cls(**{f.name: np.zeros(ship if f.name in ("n_in_action_area", "multi_ship", "in_danger") else pair,
-                                       dtypes.get(f.name, np.float64)) for f in fields(cls)})
+        dtypes = {
+            "in_action_area": np.bool_,
+            "immediate_danger": np.bool_,
+            "situation": np.int8,
+            "compliance": np.int8,
+            "n_in_action_area": np.int64,
+            "multi_ship": np.bool_,
+            "in_danger": np.bool_,
+        }
+        return cls(
+            **{
+                f.name: np.zeros(
+                    ship if f.name in ("n_in_action_area", "multi_ship", "in_danger") else pair,
+                    dtypes.get(f.name, np.float64),
+                )
+                for f in fields(cls)
+            }
+        )
 
 
-def assess_encounters(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, active: np.ndarray,
-                      domain_radii: np.ndarray, state: EncounterState, cfg: EncounterConfig,
-                      action_area: ActionAreaConfig, out: EncounterReport | None = None) -> EncounterReport:
+def assess_encounters(
+    pos: np.ndarray,
+    vel: np.ndarray,
+    heading: np.ndarray,
+    active: np.ndarray,
+    domain_radii: np.ndarray,
+    state: EncounterState,
+    cfg: EncounterConfig,
+    action_area: ActionAreaConfig,
+    out: EncounterReport | None = None,
+) -> EncounterReport:
     """Assess every pair and advance ``state`` by one step.
 
     ``pos`` (B, N, 2) nm; ``vel`` (B, N, 2) kn over ground, x east, y north; ``heading`` (B, N) compass rad, the
@@ -150,17 +184,41 @@ def assess_encounters(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, act
     out = EncounterReport.empty(B, N) if out is None else out
     deg = np.pi / 180.0
     f64 = np.float64
-    _encounter_kernel(np.ascontiguousarray(pos, f64), np.ascontiguousarray(vel, f64),
-                      np.ascontiguousarray(heading, f64), np.ascontiguousarray(active, np.bool_),
-                      np.ascontiguousarray(domain_radii, f64),
-                      cfg.head_on_bearing_deg * deg, (90.0 + cfg.abaft_beam_deg) * deg, cfg.alteration_deg * deg,
-                      cfg.speed_reduction_frac, cfg.stand_on_course_deg * deg, cfg.stand_on_speed_kn, cfg.safe_cpa_nm,
-                      cfg.multi_ship_min, cfg.still_speed_kn,
-                      action_area.d_f_nm, action_area.nm_per_kn,
-                      state.encounter, state.start_heading, state.start_speed,
-                      out.range_nm, out.rel_bearing, out.course_diff, out.dcpa_nm, out.tcpa_s, out.action_radius_nm,
-                      out.domain_radius_nm, out.in_action_area, out.immediate_danger, out.situation, out.compliance,
-                      out.n_in_action_area, out.multi_ship, out.in_danger)
+    _encounter_kernel(
+        np.ascontiguousarray(pos, f64),
+        np.ascontiguousarray(vel, f64),
+        np.ascontiguousarray(heading, f64),
+        np.ascontiguousarray(active, np.bool_),
+        np.ascontiguousarray(domain_radii, f64),
+        cfg.head_on_bearing_deg * deg,
+        (90.0 + cfg.abaft_beam_deg) * deg,
+        cfg.alteration_deg * deg,
+        cfg.speed_reduction_frac,
+        cfg.stand_on_course_deg * deg,
+        cfg.stand_on_speed_kn,
+        cfg.safe_cpa_nm,
+        cfg.multi_ship_min,
+        cfg.still_speed_kn,
+        action_area.d_f_nm,
+        action_area.nm_per_kn,
+        state.encounter,
+        state.start_heading,
+        state.start_speed,
+        out.range_nm,
+        out.rel_bearing,
+        out.course_diff,
+        out.dcpa_nm,
+        out.tcpa_s,
+        out.action_radius_nm,
+        out.domain_radius_nm,
+        out.in_action_area,
+        out.immediate_danger,
+        out.situation,
+        out.compliance,
+        out.n_in_action_area,
+        out.multi_ship,
+        out.in_danger,
+    )
     return out
 
 
@@ -210,10 +268,41 @@ def _rule_holds(enc, altered, speed, start_speed, passes_ahead, alteration, slow
 
 
 @numba.njit(cache=True)
-def _encounter_kernel(pos, vel, heading, active, domain_radii, head_on, abaft, alteration, slow_frac, hold_course,
-                      hold_speed, safe_cpa, multi_min, still_kn, d_f, nm_per_kn,
-                      st_enc, st_heading, st_speed, rng, rel_bearing, course_diff, dcpa, tcpa, r_action, r_domain,
-                      in_area, danger, situation, compliance, n_in_area, multi, in_danger):
+def _encounter_kernel(
+    pos,
+    vel,
+    heading,
+    active,
+    domain_radii,
+    head_on,
+    abaft,
+    alteration,
+    slow_frac,
+    hold_course,
+    hold_speed,
+    safe_cpa,
+    multi_min,
+    still_kn,
+    d_f,
+    nm_per_kn,
+    st_enc,
+    st_heading,
+    st_speed,
+    rng,
+    rel_bearing,
+    course_diff,
+    dcpa,
+    tcpa,
+    r_action,
+    r_domain,
+    in_area,
+    danger,
+    situation,
+    compliance,
+    n_in_area,
+    multi,
+    in_danger,
+):
     B, N = pos.shape[0], pos.shape[1]
     for b in range(B):
         for i in range(N):
@@ -266,8 +355,16 @@ def _encounter_kernel(pos, vel, heading, active, domain_radii, head_on, abaft, a
                     # At the CPA, is the observer in front of the TS's beam? (-c is the observer relative to the TS.)
                     passes_ahead = -(cx * np.sin(heading[b, j]) + cy * np.cos(heading[b, j])) > 0.0
                     ok = dcpa[b, i, j] >= safe_cpa or _rule_holds(
-                        st_enc[b, i, j], _wrap(heading[b, i] - st_heading[b, i, j]), speed_i, st_speed[b, i, j],
-                        passes_ahead, alteration, slow_frac, hold_course, hold_speed)
+                        st_enc[b, i, j],
+                        _wrap(heading[b, i] - st_heading[b, i, j]),
+                        speed_i,
+                        st_speed[b, i, j],
+                        passes_ahead,
+                        alteration,
+                        slow_frac,
+                        hold_course,
+                        hold_speed,
+                    )
                     compliance[b, i, j] = Compliance.COMPLIANT if ok else Compliance.VIOLATION
                 count += inside
                 any_danger |= close

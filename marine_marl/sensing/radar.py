@@ -42,19 +42,30 @@ class RadarConfig(BaseModel):
 
     n_lines: int = Field(37, ge=1, description="Number of radar lines, evenly spaced from the bow (Eq. 15).")
     range_nm: float = Field(5.0, gt=0.0, description="Radar range, nm: the longest a line reads.")
-    ship_radius_nm: float = Field(3.5 / NM, ge=0.0, description="Radius of a ship's disc up close, nm: half the 7 m "
-                                                                "hull.")
-    min_half_angle: float = Field(0.55, gt=0.5, description="Least half-angle a ship's disc subtends, in line "
-                                                            "spacings; above 0.5 a line always crosses it.")
+    ship_radius_nm: float = Field(
+        3.5 / NM, ge=0.0, description="Radius of a ship's disc up close, nm: half the 7 m hull."
+    )
+    min_half_angle: float = Field(
+        0.55,
+        gt=0.5,
+        description="Least half-angle a ship's disc subtends, in line spacings; above 0.5 a line always crosses it.",
+    )
 
     def bearings(self) -> np.ndarray:
         """(n_lines,) relative bearings of the lines, rad clockwise from the bow."""
         return np.arange(self.n_lines) * (2.0 * np.pi / self.n_lines)
 
 
-def cast_radar(grid: SegmentGrid, chart_id, pos: np.ndarray, heading: np.ndarray, active: np.ndarray,
-               cfg: RadarConfig, out: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
-               parallel: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def cast_radar(
+    grid: SegmentGrid,
+    chart_id,
+    pos: np.ndarray,
+    heading: np.ndarray,
+    active: np.ndarray,
+    cfg: RadarConfig,
+    out: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    parallel: bool = False,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Radar lengths (B, N, n_lines) in nm, what each line hit (B, N, n_lines) int8 (``RadarHit``) and the ship it
     sees (B, N, n_lines) int32: that ship's index in its env where the line hit a ship, -1 elsewhere.
 
@@ -63,15 +74,32 @@ def cast_radar(grid: SegmentGrid, chart_id, pos: np.ndarray, heading: np.ndarray
     ``parallel`` spreads the envs over numba's threads (worth it for large batches; results are identical).
     """
     B, N = pos.shape[:2]
-    lengths, hit, ship = out if out is not None else (np.empty((B, N, cfg.n_lines)),
-                                                      np.empty((B, N, cfg.n_lines), np.int8),
-                                                      np.empty((B, N, cfg.n_lines), np.int32))
+    lengths, hit, ship = (
+        out
+        if out is not None
+        else (
+            np.empty((B, N, cfg.n_lines)),
+            np.empty((B, N, cfg.n_lines), np.int8),
+            np.empty((B, N, cfg.n_lines), np.int32),
+        )
+    )
     sin_rel, cos_rel, sin_min_half = _line_constants(cfg.n_lines, cfg.min_half_angle)
     kernel = _radar_parallel if parallel else _radar_serial
-    kernel(grid.kernel_args(), chart_ids(chart_id, B),
-           np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(heading, dtype=np.float64),
-           np.ascontiguousarray(active, dtype=np.bool_), sin_rel, cos_rel, cfg.range_nm, cfg.ship_radius_nm,
-           sin_min_half, lengths, hit, ship)
+    kernel(
+        grid.kernel_args(),
+        chart_ids(chart_id, B),
+        np.ascontiguousarray(pos, dtype=np.float64),
+        np.ascontiguousarray(heading, dtype=np.float64),
+        np.ascontiguousarray(active, dtype=np.bool_),
+        sin_rel,
+        cos_rel,
+        cfg.range_nm,
+        cfg.ship_radius_nm,
+        sin_min_half,
+        lengths,
+        hit,
+        ship,
+    )
     return lengths, hit, ship
 
 
@@ -173,24 +201,55 @@ def walk_ray(grid, k, gx, gy, ox, oy, dx, dy, t_max):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _radar_serial(grid, chart_id, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half,
-                  lengths, hit, ship):
+def _radar_serial(
+    grid, chart_id, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half, lengths, hit, ship
+):
     for b in range(pos.shape[0]):
-        _radar_env(b, grid, chart_id[b], pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half,
-                   lengths, hit, ship)
+        _radar_env(
+            b,
+            grid,
+            chart_id[b],
+            pos,
+            heading,
+            active,
+            sin_rel,
+            cos_rel,
+            range_nm,
+            ship_radius,
+            sin_min_half,
+            lengths,
+            hit,
+            ship,
+        )
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
-def _radar_parallel(grid, chart_id, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half,
-                    lengths, hit, ship):
+def _radar_parallel(
+    grid, chart_id, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half, lengths, hit, ship
+):
     for b in numba.prange(pos.shape[0]):
-        _radar_env(b, grid, chart_id[b], pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half,
-                   lengths, hit, ship)
+        _radar_env(
+            b,
+            grid,
+            chart_id[b],
+            pos,
+            heading,
+            active,
+            sin_rel,
+            cos_rel,
+            range_nm,
+            ship_radius,
+            sin_min_half,
+            lengths,
+            hit,
+            ship,
+        )
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half, lengths,
-               hit, ship):
+def _radar_env(
+    b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half, lengths, hit, ship
+):
     """Every line of every ship of env ``b``, on chart ``k``."""
     origin, cell_nm = grid[0], grid[1]
     N, n = pos.shape[1], sin_rel.shape[0]
@@ -240,4 +299,3 @@ def _radar_env(b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, shi
                 lengths[b, i, m] = t
                 hit[b, i, m] = RadarHit.LAND
                 ship[b, i, m] = -1
-

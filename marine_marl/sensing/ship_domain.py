@@ -38,8 +38,9 @@ class DomainConfig(BaseModel):
     kappa_port: float = Field(0.7, ge=0.0, description="Port growth at v_ref.")
     kappa_aft: float = Field(0.25, ge=0.0, description="Aft growth at v_ref.")
     p_fore_aft: float = Field(0.3591, gt=0.0, description="Speed exponent fore and aft (Wang: advance ∝ v^0.3591).")
-    p_beam: float = Field(0.5441, gt=0.0, description="Speed exponent on the beams (Wang: tactical diameter "
-                                                      "∝ v^0.5441).")
+    p_beam: float = Field(
+        0.5441, gt=0.0, description="Speed exponent on the beams (Wang: tactical diameter ∝ v^0.5441)."
+    )
     v_ref_kn: float = Field(20.0, gt=0.0, description="Reference speed of κ, kn (Table 1 maximum speed).")
     shape_k: float = Field(1.0, gt=0.0, description="QSD shape index k: 1 quarter-ellipses, 2 rhombus.")
 
@@ -71,8 +72,15 @@ def _line_tables(cfg: DomainConfig, bearings_bytes: bytes) -> tuple:
     bearings = np.frombuffer(bearings_bytes, dtype=np.float64)
     e = 2.0 / cfg.shape_k
     c, s = np.cos(bearings), np.sin(bearings)
-    return (_coefficients(cfg), cfg.v_ref_kn, np.where(c >= 0.0, 0, 3), np.where(s >= 0.0, 1, 2), np.abs(c) ** e,
-            np.abs(s) ** e, e)
+    return (
+        _coefficients(cfg),
+        cfg.v_ref_kn,
+        np.where(c >= 0.0, 0, 3),
+        np.where(s >= 0.0, 1, 2),
+        np.abs(c) ** e,
+        np.abs(s) ** e,
+        e,
+    )
 
 
 def _flat_ships(speed_kn, length_m) -> tuple[np.ndarray, np.ndarray, tuple]:
@@ -83,9 +91,13 @@ def _flat_ships(speed_kn, length_m) -> tuple[np.ndarray, np.ndarray, tuple]:
 
 def _coefficients(cfg: DomainConfig) -> np.ndarray:
     """(3, 4): α, κ and p of each quadrant [fore, starboard, port, aft]."""
-    return np.array([[cfg.alpha_fore, cfg.alpha_starboard, cfg.alpha_port, cfg.alpha_aft],
-                     [cfg.kappa_fore, cfg.kappa_starboard, cfg.kappa_port, cfg.kappa_aft],
-                     [cfg.p_fore_aft, cfg.p_beam, cfg.p_beam, cfg.p_fore_aft]])
+    return np.array(
+        [
+            [cfg.alpha_fore, cfg.alpha_starboard, cfg.alpha_port, cfg.alpha_aft],
+            [cfg.kappa_fore, cfg.kappa_starboard, cfg.kappa_port, cfg.kappa_aft],
+            [cfg.p_fore_aft, cfg.p_beam, cfg.p_beam, cfg.p_fore_aft],
+        ]
+    )
 
 
 @numba.njit(cache=True)
@@ -120,8 +132,9 @@ def domain_violation(lengths: np.ndarray, radii: np.ndarray) -> np.ndarray:
     return np.maximum(radii - lengths, 0.0)
 
 
-def domain_extent(length_m: float, v_max_kn: float, bearings: np.ndarray, cfg: DomainConfig,
-                  n_speeds: int = 201) -> tuple[float, float]:
+def domain_extent(
+    length_m: float, v_max_kn: float, bearings: np.ndarray, cfg: DomainConfig, n_speeds: int = 201
+) -> tuple[float, float]:
     """(smallest, largest) radius over all lines and speeds 0..v_max_kn, nm: for checking
     d_collision < r_domain < D_f before a run."""
     r = domain_radii(np.linspace(0.0, v_max_kn, n_speeds), length_m, bearings, cfg)

@@ -59,9 +59,39 @@ N_STATE = 8
 N_ODE = 7
 
 # Parameter row layout.
-(P_M11, P_M22, P_M33, P_XU, P_XUU, P_YV, P_YUV, P_YUR, P_YVV, P_NR, P_NUV, P_NUR, P_NRR,
- P_RUD_K, P_RUD_X, P_RUD_MAX, P_RUD_RATE, P_U_MAX, P_T_AHEAD, P_T_ASTERN, P_POWER, P_KP, P_KI,
- P_SLIP, P_WIND_X, P_WIND_Y, P_WIND_N, P_LENGTH, P_BEAM, P_DRAFT, P_RHO) = range(31)
+(
+    P_M11,
+    P_M22,
+    P_M33,
+    P_XU,
+    P_XUU,
+    P_YV,
+    P_YUV,
+    P_YUR,
+    P_YVV,
+    P_NR,
+    P_NUV,
+    P_NUR,
+    P_NRR,
+    P_RUD_K,
+    P_RUD_X,
+    P_RUD_MAX,
+    P_RUD_RATE,
+    P_U_MAX,
+    P_T_AHEAD,
+    P_T_ASTERN,
+    P_POWER,
+    P_KP,
+    P_KI,
+    P_SLIP,
+    P_WIND_X,
+    P_WIND_Y,
+    P_WIND_N,
+    P_LENGTH,
+    P_BEAM,
+    P_DRAFT,
+    P_RHO,
+) = range(31)
 N_PARAMS = 31
 
 
@@ -113,8 +143,9 @@ class ShipState:
         return ShipState(self.data.copy())
 
 
-def vessel_params(types: VesselType | Sequence[VesselType] | Sequence[Sequence[VesselType]],
-                  n_envs: int = 1) -> np.ndarray:
+def vessel_params(
+    types: VesselType | Sequence[VesselType] | Sequence[Sequence[VesselType]], n_envs: int = 1
+) -> np.ndarray:
     """Parameter rows, (n_envs, n_ships, N_PARAMS): one type for all, a type per ship, or a type per (env, ship)."""
     if isinstance(types, VesselType):
         types = [types]
@@ -137,7 +168,17 @@ def _param_row(vt: VesselType) -> np.ndarray:
     p[P_M22] = m - am.Y_vdot
     p[P_M33] = vt.yaw_inertia_kg_m2 - am.N_rdot
     p[[P_XU, P_XUU, P_YV, P_YUV, P_YUR, P_YVV, P_NR, P_NUV, P_NUR, P_NRR]] = (
-        d.X_u, d.X_uu, d.Y_v, d.Y_uv, d.Y_ur, d.Y_vv, d.N_r, d.N_uv, d.N_ur, d.N_rr)
+        d.X_u,
+        d.X_uu,
+        d.Y_v,
+        d.Y_uv,
+        d.Y_ur,
+        d.Y_vv,
+        d.N_r,
+        d.N_uv,
+        d.N_ur,
+        d.N_rr,
+    )
     p[P_RUD_K] = 0.5 * vt.water_density_kg_m3 * rud.area_m2 * rud.normal_force_slope
     p[P_RUD_X] = rud.x_m
     p[P_RUD_MAX] = math.radians(vt.max_rudder_deg)
@@ -216,22 +257,33 @@ def _rhs(s, sd, cd, u_cmd, t, q, w, wave_acc, wave_drift, out):
 
     # M ν̇ = τ - C(ν)ν - D(ν)ν: C(ν)ν = [-m22 v r, m11 u r, (m22 - m11) u v] (CG origin).
     fx = thrust - fn * sd + m22 * v * r + (q[P_XU] + q[P_XUU] * au) * u
-    fy = (-fn * cd - m11 * u * r + (q[P_YV] + q[P_YUV] * au + q[P_YVV] * abs(v)) * v + q[P_YUR] * au * r)
-    fz = (-x_r * fn * cd - (m22 - m11) * u * v + q[P_NUV] * au * v
-          + (q[P_NR] + q[P_NUR] * au + q[P_NRR] * abs(r)) * r)
+    fy = -fn * cd - m11 * u * r + (q[P_YV] + q[P_YUV] * au + q[P_YVV] * abs(v)) * v + q[P_YUR] * au * r
+    fz = -x_r * fn * cd - (m22 - m11) * u * v + q[P_NUV] * au * v + (q[P_NR] + q[P_NUR] * au + q[P_NRR] * abs(r)) * r
 
     if w[W_WIND_ON] != 0.0:
         ae, an = ce - w[W_WIND_E], cn - w[W_WIND_N]  # ship over air minus ship through water, earth frame
-        dx, dy, dn = wind_force(u + sp * ae + cp * an, v + cp * ae - sp * an, u, v,
-                                q[P_WIND_X], q[P_WIND_Y], q[P_WIND_N])
+        dx, dy, dn = wind_force(
+            u + sp * ae + cp * an, v + cp * ae - sp * an, u, v, q[P_WIND_X], q[P_WIND_Y], q[P_WIND_N]
+        )
         fx += dx
         fy += dy
         fz += dn
     if w[W_WAVE_ON] != 0.0:
         de, dnn = w[W_WAVE_E], w[W_WAVE_N]
         theta = w[W_WAVE_W] * t - w[W_WAVE_K] * (de * px + dnn * py) + w[W_WAVE_PHASE]
-        dx, dy, dn = wave_force(theta, sp * de + cp * dnn, cp * de - sp * dnn, wave_acc, w[W_WAVE_K], wave_drift,
-                                m11, m22, m33, q[P_LENGTH], q[P_BEAM])
+        dx, dy, dn = wave_force(
+            theta,
+            sp * de + cp * dnn,
+            cp * de - sp * dnn,
+            wave_acc,
+            w[W_WAVE_K],
+            wave_drift,
+            m11,
+            m22,
+            m33,
+            q[P_LENGTH],
+            q[P_BEAM],
+        )
         fx += dx
         fy += dy
         fz += dn
@@ -319,8 +371,17 @@ def _commands(value, shape) -> np.ndarray:
     return a if a.shape == shape and a.flags.c_contiguous else np.ascontiguousarray(np.broadcast_to(a, shape))
 
 
-def step(state: ShipState, params: np.ndarray, rudder_cmd, speed_cmd, t: float, dt: float,
-         weather: np.ndarray | None = None, max_substep: float = MAX_SUBSTEP_S, parallel: bool = False) -> None:
+def step(
+    state: ShipState,
+    params: np.ndarray,
+    rudder_cmd,
+    speed_cmd,
+    t: float,
+    dt: float,
+    weather: np.ndarray | None = None,
+    max_substep: float = MAX_SUBSTEP_S,
+    parallel: bool = False,
+) -> None:
     """Advance ``state`` in place by dt seconds from time t; see the module docstring for units and shapes.
     ``parallel`` spreads the environments over numba's threads (worth it for large batches)."""
     shape = state.shape
@@ -346,5 +407,13 @@ def ground_velocity(state: ShipState, weather: np.ndarray | None = None) -> tupl
     return ve, vn
 
 
-__all__ = ["MAX_SUBSTEP_S", "N_PARAMS", "ShipState", "ground_velocity", "step", "substeps", "vessel_params",
-           "weather_array"]
+__all__ = [
+    "MAX_SUBSTEP_S",
+    "N_PARAMS",
+    "ShipState",
+    "ground_velocity",
+    "step",
+    "substeps",
+    "vessel_params",
+    "weather_array",
+]

@@ -63,8 +63,17 @@ def _simulate(vt: VesselType, speed_kn: float, control, stop) -> Track:
         turn = tr.turn[-1] + float(wrap_pi(psi - last_psi[0])) if tr.t else 0.0
         run = tr.run[-1] + math.hypot(x - tr.x[-1], y - tr.y[-1]) if tr.t else 0.0
         last_psi[0] = psi
-        for name, val in (("t", t), ("x", x), ("y", y), ("turn", turn), ("u", s.u[0, 0]), ("v", s.v[0, 0]),
-                          ("r", s.r[0, 0]), ("delta", s.delta[0, 0]), ("run", run)):
+        for name, val in (
+            ("t", t),
+            ("x", x),
+            ("y", y),
+            ("turn", turn),
+            ("u", s.u[0, 0]),
+            ("v", s.v[0, 0]),
+            ("r", s.r[0, 0]),
+            ("delta", s.delta[0, 0]),
+            ("run", run),
+        ):
             getattr(tr, name).append(float(val))
 
     record(0.0)
@@ -139,7 +148,7 @@ def zigzag(vt: VesselType, speed_kn: float, angle_deg: float, reversals: int = 4
     bounds = switches + [len(turn)]
     overshoots = []
     for k in range(len(switches)):
-        seg = turn[bounds[k]:bounds[k + 1]]
+        seg = turn[bounds[k] : bounds[k + 1]]
         peak = seg.max() if k % 2 == 0 else -seg.min()  # the first reversal comes while turning to starboard
         overshoots.append(math.degrees(peak) - angle_deg)
     return ZigZag(speed_kn, angle_deg, overshoots, tr.at_turn("run", limit), tr)
@@ -191,9 +200,16 @@ class Criterion:
         return bool((self.in_lengths if self.unit == "m" else self.value) <= self.limit)
 
     def as_dict(self) -> dict:
-        d = {"trial": self.trial, "speed_kn": self.speed_kn, "quantity": self.quantity, "value": float(self.value),
-             "unit": self.unit, "imo_limit": self.limit, "imo_limit_unit": "L" if self.unit == "m" else "deg",
-             "meets_imo": self.meets}
+        d = {
+            "trial": self.trial,
+            "speed_kn": self.speed_kn,
+            "quantity": self.quantity,
+            "value": float(self.value),
+            "unit": self.unit,
+            "imo_limit": self.limit,
+            "imo_limit_unit": "L" if self.unit == "m" else "deg",
+            "meets_imo": self.meets,
+        }
         if self.unit == "m":
             d["value_L"] = float(self.in_lengths)
         return d
@@ -222,32 +238,60 @@ class TrialReport:
         out = []
         for tc in self.turning:
             name = f"turning circle {tc.rudder_deg:g}°"
-            out += [Criterion(name, tc.speed_kn, "advance", tc.advance_m, "m", 4.5, L),
-                    Criterion(name, tc.speed_kn, "tactical diameter", tc.tactical_diameter_m, "m", 5.0, L),
-                    Criterion(name, tc.speed_kn, "transfer", tc.transfer_m, "m", None, L),
-                    Criterion(name, tc.speed_kn, "steady turning radius", tc.steady_radius_m, "m", None, L)]
+            out += [
+                Criterion(name, tc.speed_kn, "advance", tc.advance_m, "m", 4.5, L),
+                Criterion(name, tc.speed_kn, "tactical diameter", tc.tactical_diameter_m, "m", 5.0, L),
+                Criterion(name, tc.speed_kn, "transfer", tc.transfer_m, "m", None, L),
+                Criterion(name, tc.speed_kn, "steady turning radius", tc.steady_radius_m, "m", None, L),
+            ]
         for zz in self.zigzags:
             name = f"zig-zag {zz.angle_deg:g}°/{zz.angle_deg:g}°"
             if zz.angle_deg == 10.0:
                 first, second = _overshoot_limits(L, kn_to_ms(zz.speed_kn))
-                out += [Criterion("initial turning 10°", zz.speed_kn, "run to 10° heading change",
-                                  zz.initial_turn_run_m, "m", 2.5, L),
-                        Criterion(name, zz.speed_kn, "first overshoot", zz.overshoots_deg[0], "deg", first, L),
-                        Criterion(name, zz.speed_kn, "second overshoot", zz.overshoots_deg[1], "deg", second, L)]
+                out += [
+                    Criterion(
+                        "initial turning 10°",
+                        zz.speed_kn,
+                        "run to 10° heading change",
+                        zz.initial_turn_run_m,
+                        "m",
+                        2.5,
+                        L,
+                    ),
+                    Criterion(name, zz.speed_kn, "first overshoot", zz.overshoots_deg[0], "deg", first, L),
+                    Criterion(name, zz.speed_kn, "second overshoot", zz.overshoots_deg[1], "deg", second, L),
+                ]
             else:
-                out.append(Criterion(name, zz.speed_kn, "first overshoot", zz.overshoots_deg[0], "deg",
-                                     25.0 if zz.angle_deg == 20.0 else None, L))
+                out.append(
+                    Criterion(
+                        name,
+                        zz.speed_kn,
+                        "first overshoot",
+                        zz.overshoots_deg[0],
+                        "deg",
+                        25.0 if zz.angle_deg == 20.0 else None,
+                        L,
+                    )
+                )
         for st in self.stops:
-            out += [Criterion("stopping (full astern)", st.speed_kn, "track reach", st.track_reach_m, "m", 15.0, L),
-                    Criterion("stopping (full astern)", st.speed_kn, "head reach", st.head_reach_m, "m", None, L)]
+            out += [
+                Criterion("stopping (full astern)", st.speed_kn, "track reach", st.track_reach_m, "m", 15.0, L),
+                Criterion("stopping (full astern)", st.speed_kn, "head reach", st.head_reach_m, "m", None, L),
+            ]
         return out
 
     def as_dict(self) -> dict:
-        return {"vessel": self.vessel, "length_m": self.length_m, "reference": "IMO MSC.137(76) 5.3",
-                "results": [c.as_dict() for c in self.criteria()],
-                "steady_turn": [{"speed_kn": tc.speed_kn, "steady_speed_kn": tc.steady_speed_kn,
-                                 "steady_radius_m": tc.steady_radius_m} for tc in self.turning],
-                "stopping_time_s": {f"{st.speed_kn:g}": float(st.time_s) for st in self.stops}}
+        return {
+            "vessel": self.vessel,
+            "length_m": self.length_m,
+            "reference": "IMO MSC.137(76) 5.3",
+            "results": [c.as_dict() for c in self.criteria()],
+            "steady_turn": [
+                {"speed_kn": tc.speed_kn, "steady_speed_kn": tc.steady_speed_kn, "steady_radius_m": tc.steady_radius_m}
+                for tc in self.turning
+            ],
+            "stopping_time_s": {f"{st.speed_kn:g}": float(st.time_s) for st in self.stops},
+        }
 
     def table(self) -> str:
         rows = [("trial", "approach", "quantity", "value", "in L", "IMO limit", "meets")]
@@ -263,8 +307,10 @@ class TrialReport:
         widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
         lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
         lines.insert(1, "  ".join("-" * w for w in widths))
-        head = (f"{self.vessel}: L = {self.length_m:g} m. Limits: IMO MSC.137(76), written for ships of 100 m and "
-                f"over; a reference here.")
+        head = (
+            f"{self.vessel}: L = {self.length_m:g} m. Limits: IMO MSC.137(76), written for ships of 100 m and "
+            f"over; a reference here."
+        )
         return "\n".join([head, "", *lines])
 
 
@@ -290,16 +336,26 @@ def plot_trials(report: TrialReport, path) -> None:
     ax = axes[0, 0]
     for tc in report.turning:
         ax.plot(tc.track.array("x") / L, tc.track.array("y") / L, label=f"{tc.speed_kn:g} kn")
-    ax.set(title=f"Turning circle, {report.turning[0].rudder_deg:g}° starboard", xlabel="transfer (x east) / L",
-           ylabel="advance (y north) / L", aspect="equal")
+    ax.set(
+        title=f"Turning circle, {report.turning[0].rudder_deg:g}° starboard",
+        xlabel="transfer (x east) / L",
+        ylabel="advance (y north) / L",
+        aspect="equal",
+    )
     ax.grid(True, alpha=0.3)
     ax.legend()
     for ax, angle in ((axes[0, 1], 10.0), (axes[1, 0], 20.0)):
         for zz in (z for z in report.zigzags if z.angle_deg == angle):
             t = zz.track.array("t")
-            line, = ax.plot(t, np.degrees(zz.track.array("turn")), label=f"heading change, {zz.speed_kn:g} kn")
-            ax.plot(t, np.degrees(zz.track.array("delta")), "--", color=line.get_color(), alpha=0.6,
-                    label=f"rudder, {zz.speed_kn:g} kn")
+            (line,) = ax.plot(t, np.degrees(zz.track.array("turn")), label=f"heading change, {zz.speed_kn:g} kn")
+            ax.plot(
+                t,
+                np.degrees(zz.track.array("delta")),
+                "--",
+                color=line.get_color(),
+                alpha=0.6,
+                label=f"rudder, {zz.speed_kn:g} kn",
+            )
         ax.set(title=f"Zig-zag {angle:g}°/{angle:g}°", xlabel="time (s)", ylabel="deg")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)

@@ -136,8 +136,9 @@ def load_vessel_file(path: str | Path) -> VesselType:
         raw = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
-        raise InputError(f"not valid YAML: {getattr(exc, 'problem', exc)}", file=file,
-                         line=mark.line + 1 if mark else None) from None
+        raise InputError(
+            f"not valid YAML: {getattr(exc, 'problem', exc)}", file=file, line=mark.line + 1 if mark else None
+        ) from None
     if not isinstance(raw, dict):
         raise InputError("a vessel file must be a mapping of keys to values", file=file)
     try:

@@ -36,11 +36,17 @@ def draw_ship(ax, x, y, heading_deg, label, color, size_nm):
     fwd = np.array([math.sin(h), math.cos(h)])
     stb = np.array([math.cos(h), -math.sin(h)])
     p = np.array([x, y])
-    hull = np.array([p + fwd * size_nm, p - fwd * size_nm * 0.6 + stb * size_nm * 0.45,
-                     p - fwd * size_nm * 0.6 - stb * size_nm * 0.45])
+    hull = np.array(
+        [
+            p + fwd * size_nm,
+            p - fwd * size_nm * 0.6 + stb * size_nm * 0.45,
+            p - fwd * size_nm * 0.6 - stb * size_nm * 0.45,
+        ]
+    )
     poly = ax.fill(hull[:, 0], hull[:, 1], color=color, zorder=5)
-    text = ax.annotate(label, (x, y), xytext=(6, 6), textcoords="offset points", fontsize=9, color=color, zorder=6,
-                       weight="bold")
+    text = ax.annotate(
+        label, (x, y), xytext=(6, 6), textcoords="offset points", fontsize=9, color=color, zorder=6, weight="bold"
+    )
     return [*poly, text]
 
 

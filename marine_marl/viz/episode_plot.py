@@ -30,8 +30,9 @@ def plot_episode(ep, out_path, mark_every_s: float = 100.0, margin_nm: float = 1
         marks = k[::every]
         ax.plot(ep.pos[marks, i, 0], ep.pos[marks, i, 1], "o", ms=3, color=color, zorder=4)
         for m in marks[::2][1:]:
-            ax.annotate(f"{ep.t[m]:.0f}", ep.pos[m, i], fontsize=6, color=color, xytext=(3, -8),
-                        textcoords="offset points")
+            ax.annotate(
+                f"{ep.t[m]:.0f}", ep.pos[m, i], fontsize=6, color=color, xytext=(3, -8), textcoords="offset points"
+            )
         ax.plot(*ep.scenario.ships[i].goal, marker="*", ms=11, color=color, zorder=4)
         draw_ship(ax, *ep.pos[k[-1], i], ep.heading_deg[k[-1], i], f"{sid} ({ep.outcome[i]})", color, size)
     ax.set_title(f"{ep.scenario.name}: tracks, marks every {mark_every_s:g} s")
@@ -43,8 +44,17 @@ def plot_episode(ep, out_path, mark_every_s: float = 100.0, margin_nm: float = 1
     ax_r.plot(ep.t[k], ep.rudder_deg[k, own], color="#c0392b", label="rudder angle")
     ax_r.plot(ep.t[k], ep.command[k, own, 0], color="#c0392b", lw=0.8, ls="--", alpha=0.7, label="commanded")
     if ep.on_autopilot[k, own].any():  # the command in force over (t - dt, t] was set at t - dt
-        ax_r.fill_between(ep.t[k] - ep.scenario.dt_s, -27, 27, where=ep.on_autopilot[k, own], step="post",
-                          color="#95a5a6", alpha=0.2, lw=0, label="transit autopilot")
+        ax_r.fill_between(
+            ep.t[k] - ep.scenario.dt_s,
+            -27,
+            27,
+            where=ep.on_autopilot[k, own],
+            step="post",
+            color="#95a5a6",
+            alpha=0.2,
+            lw=0,
+            label="transit autopilot",
+        )
     ax_r.set_ylabel("rudder (deg, + starboard)")
     ax_r.set_ylim(-27, 27)
     ax_r.legend(fontsize=8, loc="upper right")

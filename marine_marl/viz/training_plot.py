@@ -30,7 +30,7 @@ def running_mean(x: np.ndarray, window: int) -> np.ndarray:
     """Trailing mean over up to ``window`` values (fewer at the start), NaNs (no episode ended) skipped."""
     out = np.empty(len(x))
     for i in range(len(x)):
-        seg = x[max(0, i - window + 1):i + 1]
+        seg = x[max(0, i - window + 1) : i + 1]
         out[i] = np.nanmean(seg) if np.isfinite(seg).any() else (out[i - 1] if i else 0.0)
     return out
 
@@ -67,9 +67,13 @@ def plot_training(run_dirs: list[Path], out_path, window: int = 20) -> dict:
         ax.plot(steps, mean, label=f"{algo} ({len(runs)} seed{'s' if len(runs) > 1 else ''})")
         ax.fill_between(steps, lo, hi, alpha=0.2)
         settled = converged_at(it, mean, w)
-        summary[algo] = {"runs": len(runs), "iterations": int(it[-1]) if n else 0,
-                         "env_steps": int(steps[-1]) if n else 0, "converged_at": settled,
-                         "converged_at_env_steps": int(steps[it == settled][0]) if settled is not None else None}
+        summary[algo] = {
+            "runs": len(runs),
+            "iterations": int(it[-1]) if n else 0,
+            "env_steps": int(steps[-1]) if n else 0,
+            "converged_at": settled,
+            "converged_at_env_steps": int(steps[it == settled][0]) if settled is not None else None,
+        }
     ax.set_xlabel("environment steps")
     ax.set_ylabel("average episode reward (running mean)")
     ax.set_title("Training curves (cf. Fig. 8)")
