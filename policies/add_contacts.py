@@ -13,8 +13,9 @@ import numpy as np
 import torch
 
 from marine_marl.env.config import EnvConfig
-from marine_marl.env.world import World, has_contacts
+from marine_marl.env.world import World
 from marine_marl.evaluation.runner import with_controllers
+from marine_marl.layout import has_contacts
 from marine_marl.learning.checkpoint import Policy, build_net, load_checkpoint, save_checkpoint, saved_config
 from marine_marl.scenario import load_scenario
 

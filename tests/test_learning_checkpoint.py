@@ -8,7 +8,8 @@ import pytest
 import torch
 
 from marine_marl.errors import InputError
-from marine_marl.learning.checkpoint import Layout, Policy, load_checkpoint, save_checkpoint
+from marine_marl.layout import Layout
+from marine_marl.learning.checkpoint import Policy, load_checkpoint, save_checkpoint
 from marine_marl.learning.ddpg import DDPG, DDPGConfig
 from marine_marl.learning.ppo import PPO, ActorCritic, PPOConfig
 from marine_marl.learning.vec_env import PointGoalVecEnv

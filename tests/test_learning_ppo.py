@@ -8,9 +8,10 @@ import pytest
 import torch
 
 from marine_marl.errors import InputError
-from marine_marl.learning.checkpoint import Layout, Policy
+from marine_marl.layout import Layout, radar_dims
+from marine_marl.learning.checkpoint import Policy
 from marine_marl.learning.ppo import PPO, ObsNorm, PPOConfig, RewardScaler, action_bound, gae
-from marine_marl.learning.vec_env import PointGoalVecEnv, radar_dims, unit_to_box
+from marine_marl.learning.vec_env import PointGoalVecEnv, unit_to_box
 
 
 def test_table2_defaults():

@@ -8,7 +8,8 @@ from collections.abc import Callable
 import numpy as np
 
 from marine_marl.controllers.base import Controller, ShipView
-from marine_marl.learning.checkpoint import Layout, Policy, check_layout, load_checkpoint
+from marine_marl.layout import Layout, check_layout
+from marine_marl.learning.checkpoint import Policy, load_checkpoint
 
 
 class PolicyController(Controller):

@@ -22,6 +22,7 @@ from marine_marl.controllers.base import ShipView
 from marine_marl.env.config import EnvConfig
 from marine_marl.errors import InputError
 from marine_marl.geo.segment_index import SegmentGrid
+from marine_marl.layout import CONTACTS_LAYOUT, N_OS_STATE, OBS_LAYOUT, Layout, has_contacts
 from marine_marl.rewards.terms import RewardTerms, compute_rewards
 from marine_marl.scenario import Scenario
 from marine_marl.sensing.encounter import Encounter, EncounterReport, EncounterState, assess_encounters
@@ -33,17 +34,8 @@ from marine_marl.vessel.disturbances import weather_array
 from marine_marl.vessel.dynamics import ShipState, ground_velocity, vessel_params
 from marine_marl.vessel.dynamics import step as dynamics_step
 
-N_OS_STATE = 5  # [commanded rudder, commanded speed, heading error, distance to goal, collision flag] (Eq. 16)
 DUTY_TO_ACT = np.zeros(max(Encounter) + 1, bool)  # by Encounter: the observer must act (Rules 13-15)
 DUTY_TO_ACT[[Encounter.HEAD_ON, Encounter.OVERTAKING, Encounter.CROSSING_GIVE_WAY]] = True
-OBS_LAYOUT = "marine_marl.obs.v1"  # Eq. 15-16: n radar lengths (nm), then [δ deg, v kn, ψ error deg, d nm, D]
-# OBS_LAYOUT, then per line the contact it sees (EnvConfig.contacts): n ship flags, n closing speeds, n crossing speeds
-CONTACTS_LAYOUT = OBS_LAYOUT + "+contacts"
-
-
-def has_contacts(layout_name: str) -> bool:
-    """Whether a layout id (``World.layout().name``) is one with radar contacts."""
-    return layout_name.startswith(CONTACTS_LAYOUT + ":")
 
 
 class Outcome:
@@ -584,8 +576,6 @@ class World:
     def layout(self, contacts: bool | None = None):
         """The observation/action layout a trained policy must have been trained on (with ``contacts``, default
         ``cfg.contacts``, that of ``observations(contacts)``)."""
-        from marine_marl.learning.checkpoint import Layout
-
         contacts = self._contacts(contacts)
         low, high = self.observation_bounds(contacts)
         r, v = float(self.max_rudder_deg.min()), float(self.max_speed_kn.min())

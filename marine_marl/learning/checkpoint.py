@@ -9,49 +9,19 @@ from __future__ import annotations
 
 import os
 import tempfile
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, fields
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from marine_marl.env.world import has_contacts
 from marine_marl.errors import InputError
-from marine_marl.learning.vec_env import radar_dims, unit_to_box
+from marine_marl.layout import Layout, check_layout, has_contacts, radar_dims
+from marine_marl.learning.vec_env import unit_to_box
 
 FORMAT = "marine_marl.checkpoint.v1"
 PPO_ALGOS = {"ppo-gru": "gru", "ppo-lstm": "lstm", "ppo-mlp": "mlp"}  # algorithm -> PPO torso
 ALGOS = (*PPO_ALGOS, "ddpg")
-
-
-@dataclass(frozen=True)
-class Layout:
-    """What a network's inputs and outputs mean: the env's layout id, sizes and boxes."""
-
-    name: str
-    obs_dim: int
-    act_dim: int
-    obs_low: tuple[float, ...]
-    obs_high: tuple[float, ...]
-    act_low: tuple[float, ...]
-    act_high: tuple[float, ...]
-
-    @classmethod
-    def of(cls, env) -> Layout:
-        """The layout of anything with the VecEnv attributes (obs_dim, act_dim, the four bounds, layout)."""
-
-        def floats(a):
-            return tuple(float(x) for x in np.asarray(a, np.float64).reshape(-1))
-
-        return cls(
-            str(env.layout),
-            int(env.obs_dim),
-            int(env.act_dim),
-            floats(env.obs_low),
-            floats(env.obs_high),
-            floats(env.act_low),
-            floats(env.act_high),
-        )
 
 
 def save_checkpoint(path, algo: str, config: dict, layout: Layout, weights: dict, train_state: dict | None = None):
@@ -100,42 +70,6 @@ def load_checkpoint(path, expect: Layout | None = None) -> dict:
     if expect is not None:
         check_layout(ck["layout"], expect, str(path))
     return ck
-
-
-def check_layout(saved: Layout, env: Layout, file: str | None = None) -> None:
-    """InputError naming the first way the checkpoint's layout differs from the environment's.
-
-    The observation bounds may differ (the distance cap is the chart's diagonal, so it changes with the chart): the
-    network normalises with the bounds it was trained with, which travel in its weights. The action box may not: the
-    policy's actions are mapped into the box it was trained with.
-    """
-
-    def fail(problem, key):
-        raise InputError(problem, file=file, key=f"layout.{key}")
-
-    if saved.obs_dim != env.obs_dim:
-        fail(
-            f"checkpoint expects {saved.obs_dim} observations (layout {saved.name!r}), the environment gives "
-            f"{env.obs_dim} (layout {env.name!r})",
-            "obs_dim",
-        )
-    if saved.act_dim != env.act_dim:
-        fail(
-            f"checkpoint gives {saved.act_dim} actions (layout {saved.name!r}), the environment takes {env.act_dim} "
-            f"(layout {env.name!r})",
-            "act_dim",
-        )
-    if saved.name != env.name:
-        fail(f"checkpoint was trained on layout {saved.name!r}, the environment's is {env.name!r}", "name")
-    lo, hi, elo, ehi = (np.array(b) for b in (saved.act_low, saved.act_high, env.act_low, env.act_high))
-    differ = ~(np.isclose(lo, elo, rtol=1e-6, atol=1e-9) & np.isclose(hi, ehi, rtol=1e-6, atol=1e-9))
-    if differ.any():
-        i = int(np.argmax(differ))
-        fail(
-            f"checkpoint's action {i} spans [{lo[i]:g}, {hi[i]:g}], the environment's [{elo[i]:g}, {ehi[i]:g}] "
-            f"(layout {env.name!r})",
-            "act_bounds",
-        )
 
 
 def make_config(algo: str, overrides: dict | None):

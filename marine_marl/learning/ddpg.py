@@ -14,8 +14,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from marine_marl.layout import radar_dims
 from marine_marl.learning.ppo import ObsNorm, RewardScaler, mlp
-from marine_marl.learning.vec_env import EpisodeLog, VecEnv, radar_dims, unit_to_box
+from marine_marl.learning.vec_env import EpisodeLog, VecEnv, unit_to_box
 
 
 @dataclass

@@ -18,7 +18,8 @@ import torch
 from torch import nn
 
 from marine_marl.errors import InputError
-from marine_marl.learning.vec_env import EpisodeLog, VecEnv, radar_dims, unit_to_box
+from marine_marl.layout import radar_dims
+from marine_marl.learning.vec_env import EpisodeLog, VecEnv, unit_to_box
 
 TORSOS = ("mlp", "gru", "lstm")
 

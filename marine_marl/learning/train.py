@@ -11,8 +11,8 @@ from dataclasses import asdict, replace
 from pathlib import Path
 
 from marine_marl.errors import InputError
+from marine_marl.layout import Layout
 from marine_marl.learning.checkpoint import (
-    Layout,
     load_checkpoint,
     load_weights,
     make_config,

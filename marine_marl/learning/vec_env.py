@@ -26,8 +26,6 @@ from typing import Protocol
 
 import numpy as np
 
-from marine_marl.env.world import CONTACTS_LAYOUT, OBS_LAYOUT
-
 
 class VecEnv(Protocol):
     n_envs: int
@@ -42,13 +40,6 @@ class VecEnv(Protocol):
     def reset(self, seed: int) -> np.ndarray: ...
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]: ...
-
-
-def radar_dims(layout: str) -> int:
-    """How many leading observation dimensions are radar lengths: n for the environment's layouts
-    "marine_marl.obs.v1:n" and "marine_marl.obs.v1+contacts:n" (``World.layout``), 0 for any other."""
-    name, _, n = layout.rpartition(":")
-    return int(n) if name in (OBS_LAYOUT, CONTACTS_LAYOUT) and n.isdigit() else 0
 
 
 def unit_to_box(u: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
