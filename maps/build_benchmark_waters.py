@@ -298,8 +298,7 @@ def build_window(
             ships=ships,
             description=f"Benchmark water {name}: GSHHG shoreline around {lat:.4f}, {lon:.4f} "
             f"({WINDOW_NM:g} nm window{blocked}); {n_ts} TSs: {', '.join(encounters)}",
-        )
-        sc._chart = chart
+        ).with_chart(chart)
         scenarios.append(sc)
     ships = [sc.ships for sc in scenarios]
     if any(more[: len(fewer)] != fewer for fewer, more in zip(ships, ships[1:])):

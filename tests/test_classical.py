@@ -58,8 +58,7 @@ def _behind_island(extra=""):
     sc = _scenario([0, -2], [0, 2], extra)
     box = shapely.box(-4.0, -4.0, 4.0, 4.0)
     island = shapely.Point(0.0, 0.0).buffer(0.6)
-    sc._chart = Chart("island", water=box.difference(island), box=box, projection=LocalProjection(0.0, 0.0))
-    return sc
+    return sc.with_chart(Chart("island", water=box.difference(island), box=box, projection=LocalProjection(0.0, 0.0)))
 
 
 @pytest.mark.parametrize("name", BASELINES)

@@ -13,7 +13,6 @@ from pydantic import ValidationError
 from marine_marl.cli import main
 from marine_marl.env.training import TrainingWatersConfig, training_env
 from marine_marl.errors import InputError
-from marine_marl.scenario import generate as gen
 from marine_marl.scenario import load_scenario
 from marine_marl.scenario.generate import (
     GeneratorConfig,
@@ -28,6 +27,8 @@ from marine_marl.scenario.generate import (
     water_route,
     write_scenario,
 )
+from marine_marl.scenario.generate.goals import goal_sampler
+from marine_marl.scenario.generate.waters import drawn_waters
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 D_COL = 0.136
@@ -45,7 +46,7 @@ def os_route(sc):
 
 def test_same_seed_same_scenario():
     a = generate_scenario(7, 4, "train")
-    gen._waters.cache_clear()  # rebuild the waters from scratch, not from the cache
+    drawn_waters.cache_clear()  # rebuild the waters from scratch, not from the cache
     b = generate_scenario(7, 4, "train")
     assert a.chart() is not b.chart()
     assert shapely.equals_exact(a.chart().water, b.chart().water, 0.0)
@@ -178,7 +179,7 @@ def test_sample_goal_in_scope_and_reachable(scenarios):
 
 def test_sample_goal_is_cached_and_falls_back():
     chart = generate_waters(2)
-    assert gen.goal_sampler(chart) is gen.goal_sampler(chart)
+    assert goal_sampler(chart) is goal_sampler(chart)
     far = GoalConfig(min_nm=30.0, max_nm=31.0)  # nothing in the box is that far: the nearest valid point instead
     goal = sample_goal(
         chart,

@@ -95,8 +95,13 @@ def test_the_transit_autopilot_leaves_the_policy_to_steer_round_land():
     sc = load_scenario(ROOT / "scenarios/table3_head_on.yaml")
     sc = sc.model_copy(update={"ships": sc.ships[:1]})
     box = shapely.box(-10.0, -10.0, 10.0, 10.0)
-    sc._chart = Chart(
-        "island", water=box.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), box=box, projection=LocalProjection(0.0, 0.0)
+    sc = sc.with_chart(
+        Chart(
+            "island",
+            water=box.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)),
+            box=box,
+            projection=LocalProjection(0.0, 0.0),
+        )
     )
     w = _policy_world(sc)
     want = _autopilot_rudder(w)

@@ -9,7 +9,8 @@ edge bounds the world, so it is an obstacle like any shore.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
@@ -43,6 +44,8 @@ class Chart:
     box: shapely.Geometry
     projection: LocalProjection
     source: str | None = None
+    # what is built from the chart once and kept with it (segment grids, eroded water, route grids, goal samplers)
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         shapely.prepare(self.water)
@@ -144,15 +147,30 @@ class Chart:
         """Every obstacle edge (shores and the box edge facing water) as an (S, 4) float64 array, nm."""
         return _boundary_segments(self.water)
 
+    def derived(self, key: Hashable, make: Callable[[], object]):
+        """``make()``, built on the first call with ``key`` and kept with the chart: a chart does not change once
+        built, so neither does what is derived from it."""
+        if key not in self._derived:
+            self._derived[key] = make()
+        return self._derived[key]
+
     def segment_grid(self, cell_nm: float):
         """The segments bucketed in a uniform grid of ``cell_nm`` cells, for ray casts and distance queries (built
         once per cell size)."""
         from marine_marl.geo.segment_index import SegmentGrid
 
-        grids = self.__dict__.setdefault("_grids", {})
-        if cell_nm not in grids:
-            grids[cell_nm] = SegmentGrid.build(self.segments, cell_nm)
-        return grids[cell_nm]
+        return self.derived(("segment_grid", cell_nm), lambda: SegmentGrid.build(self.segments, cell_nm))
+
+    def eroded(self, clearance_nm: float) -> shapely.Geometry:
+        """The points at least ``clearance_nm`` from land or the chart edge (the water eroded by it), prepared for
+        fast queries; built once per clearance."""
+
+        def make():
+            g = self.water.buffer(-clearance_nm)
+            shapely.prepare(g)
+            return g
+
+        return self.derived(("eroded", round(clearance_nm, 9)), make)
 
     @property
     def n_vertices(self) -> int:

@@ -125,3 +125,10 @@ class Scenario(_Strict):
             else:
                 self._chart = Chart.from_geojson(self.map_path, (self.origin.lat, self.origin.lon))
         return self._chart
+
+    def with_chart(self, chart: Chart) -> Scenario:
+        """A copy of the scenario whose ``chart()`` is ``chart`` instead of what ``map`` names: generated waters, or
+        a chart built in code, which have no file."""
+        scenario = self.model_copy()
+        scenario._chart = chart
+        return scenario
