@@ -1,7 +1,7 @@
 """Checkpoints: save -> load -> the same actions (state carried, reset per env), clear errors for a checkpoint that does
 not fit the environment or is not a checkpoint, atomic writes."""
 
-from dataclasses import asdict, replace
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -39,7 +39,9 @@ def _trained(algo, env):
 
 def _save(tmp_path, algo, learner, env):
     path = tmp_path / "checkpoint.pt"
-    save_checkpoint(path, algo, asdict(learner.cfg), Layout.of(env), learner.net.state_dict(), learner.train_state())
+    save_checkpoint(
+        path, algo, learner.cfg.model_dump(), Layout.of(env), learner.net.state_dict(), learner.train_state()
+    )
     return path
 
 
@@ -105,7 +107,7 @@ def test_weights_that_do_not_fit_the_network_are_a_clear_error(tmp_path):
     save_checkpoint(
         path,
         "ppo-gru",
-        {k: v for k, v in asdict(old).items() if k != "near_field_nm"},
+        {k: v for k, v in old.model_dump().items() if k != "near_field_nm"},
         layout,
         ActorCritic(layout.obs_low, layout.obs_high, 2, old, n).state_dict(),
     )
@@ -150,7 +152,9 @@ def test_a_config_setting_this_version_does_not_know_is_a_clear_error(tmp_path):
     env = PointGoalVecEnv(2)
     learner = _trained("ppo-gru", env)
     path = tmp_path / "newer.pt"
-    save_checkpoint(path, "ppo-gru", {**asdict(learner.cfg), "burn_in": 8}, Layout.of(env), learner.net.state_dict())
+    save_checkpoint(
+        path, "ppo-gru", {**learner.cfg.model_dump(), "burn_in": 8}, Layout.of(env), learner.net.state_dict()
+    )
     with pytest.raises(InputError) as e:
         Policy.load(path, expect=Layout.of(env))
     assert e.value.file == str(path) and e.value.key == "config.burn_in" and "another version" in e.value.problem

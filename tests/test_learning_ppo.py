@@ -6,6 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
+from pydantic import ValidationError
 
 from marine_marl.errors import InputError
 from marine_marl.layout import Layout, radar_dims
@@ -157,8 +158,10 @@ def test_the_initial_state_is_zero_unless_learnt_and_then_it_learns(torso):
 
 
 def test_bad_config_is_reported():
-    with pytest.raises(InputError, match="torso 'rnn'"):
-        _ppo("rnn")
+    with pytest.raises(ValidationError, match="'mlp', 'gru' or 'lstm'"):
+        PPOConfig(torso="rnn")
+    with pytest.raises(ValidationError, match="0 <= from < to"):
+        PPOConfig(lr_anneal_steps=(64, 64))
     with pytest.raises(InputError, match="minibatches must be between 1 and the number of environments"):
         PPO(PointGoalVecEnv(2), PPOConfig(minibatches=3), seed=0)
 

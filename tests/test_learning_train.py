@@ -76,8 +76,9 @@ def test_a_resumed_leg_may_anneal_the_learning_rate(tmp_path):
     assert ck["config"]["learning_rate"] == 1e-4 and ck["config"]["gamma"] == 0.99
     assert ck["config"]["epochs"] == TINY["epochs"]
     assert ck["train_state"]["optimizer"]["param_groups"][0]["lr"] == 0.0
-    with pytest.raises(InputError, match="lr_anneal_steps must be"):
+    with pytest.raises(InputError, match="0 <= from < to") as e:
         train("ppo-gru", _env, steps=32, out_dir=tmp_path / "bad", config={"lr_anneal_steps": [64, 64]}, progress=False)
+    assert e.value.key == "lr_anneal_steps"
 
 
 def test_same_seed_same_run(tmp_path):
@@ -112,7 +113,7 @@ def test_ddpg_trains_and_resumes(tmp_path):
 def test_bad_settings_are_reported(tmp_path):
     with pytest.raises(InputError, match="unknown algorithm 'ppo-rnn'"):
         train("ppo-rnn", _env, steps=32, out_dir=tmp_path, progress=False)
-    with pytest.raises(InputError, match="unknown ppo-gru setting 'lr'"):
+    with pytest.raises(InputError, match="unknown setting 'lr'; known: torso, "):
         train("ppo-gru", _env, steps=32, out_dir=tmp_path, config={"lr": 1e-3}, progress=False)
     with pytest.raises(InputError, match="ppo-gru has a gru torso, not 'lstm'"):
         train("ppo-gru", _env, steps=32, out_dir=tmp_path, config={"torso": "lstm"}, progress=False)
@@ -125,6 +126,6 @@ def test_bad_settings_are_reported(tmp_path):
         train("ppo-mlp", _env, steps=64, out_dir=tmp_path, config={**TINY, "epochs": 3}, resume=True, progress=False)
     saved = torch.load(tmp_path / "checkpoint.pt", weights_only=False)  # as written by another version
     torch.save({**saved, "config": {**saved["config"], "burn_in": 8}}, tmp_path / "checkpoint.pt")
-    with pytest.raises(InputError, match="unknown ppo-mlp setting 'burn_in'") as e:
+    with pytest.raises(InputError, match="unknown setting 'burn_in'") as e:
         train("ppo-mlp", _env, steps=64, out_dir=tmp_path, config=TINY, resume=True, progress=False)
     assert e.value.file == str(tmp_path / "checkpoint.pt") and e.value.key == "config.burn_in"

@@ -45,7 +45,7 @@ class ApfConfig(BaseModel):
         le=1.0,
         description="Least speed, fraction of the route speed, when the force points away from the goal.",
     )
-    land: LandConfig = Field(default_factory=LandConfig)
+    land: LandConfig = Field(default_factory=LandConfig, description="How land is read from the radar lines.")
 
 
 def firas(distance: np.ndarray, gain: float, reach: float) -> np.ndarray:

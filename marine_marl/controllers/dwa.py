@@ -76,7 +76,7 @@ class DwaConfig(BaseModel):
         "this fraction of the goal heading error in one "
         "step, so open water needs no grid-sized zigzag.",
     )
-    land: LandConfig = Field(default_factory=LandConfig)
+    land: LandConfig = Field(default_factory=LandConfig, description="How land is read from the radar lines.")
     los: LosConfig = Field(
         LosConfig(lookahead_nm=100.0), description="Goal heading; a lookahead past the goal aims straight at it."
     )

@@ -72,7 +72,7 @@ class VoConfig(BaseModel):
         "the side constraint on, nm (the encounter judgement's "
         "safe CPA).",
     )
-    land: LandConfig = Field(default_factory=LandConfig)
+    land: LandConfig = Field(default_factory=LandConfig, description="How land is read from the radar lines.")
     los: LosConfig = Field(
         LosConfig(lookahead_nm=100.0), description="Preferred heading; a lookahead past the goal aims straight at it."
     )

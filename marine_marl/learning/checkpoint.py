@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import os
 import tempfile
-from dataclasses import asdict, fields
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 import torch
+from pydantic import BaseModel, ValidationError
 
 from marine_marl.errors import InputError
 from marine_marl.layout import Layout, check_layout, has_contacts, radar_dims
@@ -73,24 +74,49 @@ def load_checkpoint(path, expect: Layout | None = None) -> dict:
 
 
 def make_config(algo: str, overrides: dict | None):
-    """The algorithm's config (``PPOConfig`` or ``DDPGConfig``) with ``overrides``; InputError naming an unknown key
-    or a torso the name contradicts."""
+    """The algorithm's config (``PPOConfig`` or ``DDPGConfig``) with ``overrides``; InputError at the setting's key
+    for an unknown setting, a bad value or a torso the name contradicts."""
     from marine_marl.learning.ddpg import DDPGConfig
     from marine_marl.learning.ppo import PPOConfig
 
     if algo not in ALGOS:
         raise InputError(f"unknown algorithm {algo!r}; use one of {', '.join(ALGOS)}", key="algo")
+    if overrides is not None and not isinstance(overrides, dict):
+        raise InputError(f"the {algo} settings must be a mapping, got {overrides!r}")
     cls = DDPGConfig if algo == "ddpg" else PPOConfig
-    known = [f.name for f in fields(cls)]
-    overrides = {k: tuple(v) if isinstance(v, list) else v for k, v in (overrides or {}).items()}
-    for key in overrides:
-        if key not in known:
-            raise InputError(f"unknown {algo} setting {key!r}; known: {', '.join(known)}", key=key)
+    overrides = dict(overrides or {})
     if algo in PPO_ALGOS:
         torso = overrides.setdefault("torso", PPO_ALGOS[algo])
         if torso != PPO_ALGOS[algo]:
             raise InputError(f"{algo} has a {PPO_ALGOS[algo]} torso, not {torso!r}", key="torso")
-    return cls(**overrides)
+    try:
+        return cls.model_validate(overrides)
+    except ValidationError as e:
+        raise located(e, cls) from None
+
+
+def located(e: ValidationError, model: type[BaseModel], file=None, prefix: str | None = None) -> InputError:
+    """The first problem of ``model``'s ValidationError ``e`` as an InputError at its key path (``head_sizes[0]``,
+    after ``prefix.``); an unknown key lists the keys known there."""
+    err = e.errors()[0]
+    loc, key, problem = err["loc"], prefix or "", err["msg"]
+    for part in loc:
+        key += f"[{part}]" if isinstance(part, int) else f".{part}" if key else str(part)
+    if err["type"] == "extra_forbidden":
+        for part in loc[:-1]:  # down to the model the key is in, where it is one
+            field = model.model_fields.get(part) if _is_model(model) else None
+            model = field.annotation if field is not None else None
+        known = f"; known: {', '.join(model.model_fields)}" if _is_model(model) else ""
+        problem = f"unknown setting {loc[-1]!r}{known}"
+    elif err["type"] == "value_error":
+        problem = str(err["ctx"]["error"])
+    else:
+        problem += f" (got {err['input']!r})"
+    return InputError(problem, file=None if file is None else str(file), key=key or None)
+
+
+def _is_model(cls) -> bool:
+    return isinstance(cls, type) and issubclass(cls, BaseModel)
 
 
 def saved_config(ck: dict, file):

@@ -8,10 +8,10 @@ gradient updates).
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
 
 import numpy as np
 import torch
+from pydantic import BaseModel, ConfigDict, Field
 from torch import nn
 
 from marine_marl.layout import radar_dims
@@ -19,22 +19,39 @@ from marine_marl.learning.ppo import ObsNorm, RewardScaler, mlp
 from marine_marl.learning.vec_env import EpisodeLog, VecEnv, unit_to_box
 
 
-@dataclass
-class DDPGConfig:
-    hidden_sizes: tuple[int, ...] = (256, 256)  # actor and critic MLPs
-    gamma: float = 0.96  # Table 2, as for PPO
-    near_field_nm: float | None = 0.5  # radar lengths also enter as exp(-d / this), as for PPO
-    actor_lr: float = 3e-4  # Table 2's learning rate
-    critic_lr: float = 3e-4
-    tau: float = 0.005  # target networks: p_target <- (1 - tau) p_target + tau p
-    noise: float = 0.1  # exploration noise std in [-1, 1] action units (2.5 deg rudder, 1 kn speed)
-    buffer_size: int = 300_000  # transitions (about 100 MB at 42 observations)
-    batch_size: int = 256
-    learning_starts: int = 10_000  # env steps of uniform random actions before the actor acts and learns
-    n_steps: int = 4  # vector steps per iteration: 4 x 256 envs = 1,024 transitions
-    updates_per_iteration: int = 16  # 16 x 256 samples: each transition replayed about 4 times
-    norm_reward: bool = True  # rewards divided by the running std of the discounted return, as for PPO
-    threads: int = 2  # torch.set_num_threads
+class DDPGConfig(BaseModel):
+    """DDPG's hyperparameters; the ``learner`` section of a training config."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    hidden_sizes: tuple[int, ...] = Field((256, 256), description="Hidden layers of the actor and of the critic MLPs.")
+    gamma: float = Field(0.96, ge=0.0, le=1.0, description="Discount (Table 2), as for PPO.")
+    near_field_nm: float | None = Field(
+        0.5, gt=0.0, description="Radar lengths also enter as exp(-d / this), nm, as for PPO; None: linear only."
+    )
+    actor_lr: float = Field(3e-4, gt=0.0, description="Adam's learning rate of the actor (Table 2's learning rate).")
+    critic_lr: float = Field(3e-4, gt=0.0, description="Adam's learning rate of the critic.")
+    tau: float = Field(
+        0.005, gt=0.0, le=1.0, description="Soft update of the target networks: p_target <- (1 - tau) p_target + tau p."
+    )
+    noise: float = Field(
+        0.1, ge=0.0, description="Exploration noise std in [-1, 1] action units (2.5 deg rudder, 1 kn speed)."
+    )
+    buffer_size: int = Field(300_000, ge=1, description="Replay buffer, transitions (about 100 MB at 42 observations).")
+    batch_size: int = Field(256, ge=1, description="Transitions per gradient update.")
+    learning_starts: int = Field(
+        10_000, ge=0, description="Env steps of uniform random actions before the actor acts and learns."
+    )
+    n_steps: int = Field(4, ge=1, description="Vector steps per iteration: 4 x 256 envs = 1,024 transitions.")
+    updates_per_iteration: int = Field(
+        16,
+        ge=1,
+        description="Gradient updates per iteration: 16 x 256 samples, each transition replayed about 4 times.",
+    )
+    norm_reward: bool = Field(
+        True, description="Rewards divided by the running std of the discounted return, as for PPO."
+    )
+    threads: int = Field(2, ge=1, description="torch.set_num_threads.")
 
 
 class Actor(nn.Module):

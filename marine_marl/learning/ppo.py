@@ -12,43 +12,81 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import torch
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 from torch import nn
 
 from marine_marl.errors import InputError
 from marine_marl.layout import radar_dims
 from marine_marl.learning.vec_env import EpisodeLog, VecEnv, unit_to_box
 
-TORSOS = ("mlp", "gru", "lstm")
 
+class PPOConfig(BaseModel):
+    """PPO's hyperparameters, Table 2's where the paper gives them; the ``learner`` section of a training config."""
 
-@dataclass
-class PPOConfig:
-    torso: str = "gru"  # "mlp" | "gru" | "lstm"
-    hidden: int = 128  # torso width: GRU units (Table 2); the same for the MLP and LSTM torsos
-    head_sizes: tuple[int, ...] = (64, 64)  # hidden layers of the actor and of the critic MLP heads (Fig. 6)
-    near_field_nm: float | None = 0.5  # radar lengths also enter as exp(-d / this) (ObsNorm); None: linear only
-    init_log_std: float = -1.0  # state-independent log std in the [-1, 1] action space: 0.37, i.e. 9 deg of rudder
-    gamma: float = 0.96  # discount (Table 2)
-    gae_lambda: float = 0.99  # GAE lambda (Table 2, Eq. 6)
-    clip_coef: float = 0.20  # epsilon (Table 2, Eq. 9)
-    learning_rate: float = 3e-4  # Table 2
-    # (from, to) env steps: learning_rate until `from`, then linearly to 0 at `to`; None: constant
-    lr_anneal_steps: tuple[int, int] | None = None
-    n_steps: int = 128  # rollout length per environment: 256 envs x 128 = 32,768 samples per iteration
-    epochs: int = 3  # with 4 minibatches: 12 steps of 8,192 samples, about 0.9 s on 2 cores (docs)
-    minibatches: int = 4  # each is a subset of environments x the whole rollout
-    # the recurrent state an episode starts from is a learnt vector, not zeros (docs/model.md, "Learnt initial state")
-    learn_initial_state: bool = False
-    ent_coef: float = 0.0
-    bound_coef: float = 0.0  # weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md)
-    vf_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    norm_adv: bool = True  # advantages standardised per minibatch
-    norm_reward: bool = True  # rewards divided by the running std of the discounted return
-    threads: int = 2  # torch.set_num_threads
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    torso: Literal["mlp", "gru", "lstm"] = Field(
+        "gru",
+        description="Torso between the normalised observation and the heads (GRU: Eq. 10-13), set by the algorithm.",
+    )
+    hidden: int = Field(
+        128, ge=1, description="Torso width: GRU units (Table 2); the same for the MLP and LSTM torsos."
+    )
+    head_sizes: tuple[int, ...] = Field(
+        (64, 64), description="Hidden layers of the actor and of the critic MLP heads (Fig. 6)."
+    )
+    near_field_nm: float | None = Field(
+        0.5, gt=0.0, description="Radar lengths also enter as exp(-d / this) (ObsNorm), nm; None: linear only."
+    )
+    init_log_std: float = Field(
+        -1.0,
+        description="State-independent log std in the [-1, 1] action space: -1 is a std of 0.37, i.e. 9 deg of rudder.",
+    )
+    gamma: float = Field(0.96, ge=0.0, le=1.0, description="Discount (Table 2).")
+    gae_lambda: float = Field(0.99, ge=0.0, le=1.0, description="GAE lambda (Table 2, Eq. 6).")
+    clip_coef: float = Field(0.20, gt=0.0, description="Clipping epsilon (Table 2, Eq. 9).")
+    learning_rate: float = Field(3e-4, gt=0.0, description="Adam's learning rate (Table 2).")
+    lr_anneal_steps: tuple[int, int] | None = Field(
+        None,
+        description="(from, to) env steps: learning_rate until from, then linearly to 0 at to; None: constant.",
+    )
+    n_steps: int = Field(
+        128, ge=1, description="Rollout length per environment: 256 envs x 128 = 32,768 samples per iteration."
+    )
+    epochs: int = Field(
+        3,
+        ge=1,
+        description="Passes over a rollout; with 4 minibatches, 12 steps of 8,192 samples, about 0.9 s on 2 cores.",
+    )
+    minibatches: int = Field(
+        4, ge=1, description="Minibatches per epoch, each a subset of environments x the whole rollout."
+    )
+    learn_initial_state: bool = Field(
+        False,
+        description='The recurrent state an episode starts from is a learnt vector, not zeros (docs/model.md, "Learnt '
+        'initial state").',
+    )
+    ent_coef: float = Field(0.0, description="Weight of the entropy bonus in the loss.")
+    bound_coef: float = Field(
+        0.0,
+        description="Weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md).",
+    )
+    vf_coef: float = Field(0.5, description="Weight of the value loss.")
+    max_grad_norm: float = Field(0.5, gt=0.0, description="Gradients are clipped to this global norm.")
+    norm_adv: bool = Field(True, description="Advantages standardised per minibatch.")
+    norm_reward: bool = Field(True, description="Rewards divided by the running std of the discounted return.")
+    threads: int = Field(2, ge=1, description="torch.set_num_threads.")
+
+    @field_validator("lr_anneal_steps")
+    @classmethod
+    def _anneal_forward(cls, steps):
+        if steps is not None and not 0 <= steps[0] < steps[1]:
+            raise ValueError(f"must be (from, to) env steps with 0 <= from < to, got {steps}")
+        return steps
 
 
 # --- network -------------------------------------------------------------------------------------------------------
@@ -245,17 +283,10 @@ class PPO:
     """The learner: ``start`` the environments, then ``iterate`` (collect a rollout, update) as often as wanted."""
 
     def __init__(self, env: VecEnv, cfg: PPOConfig, seed: int):
-        if cfg.torso not in TORSOS:
-            raise InputError(f"torso {cfg.torso!r}; use one of {', '.join(TORSOS)}", key="torso")
         if not 1 <= cfg.minibatches <= env.n_envs:
             raise InputError(
                 f"minibatches must be between 1 and the number of environments ({env.n_envs}), got {cfg.minibatches}",
                 key="minibatches",
-            )
-        if cfg.lr_anneal_steps is not None and not 0 <= cfg.lr_anneal_steps[0] < cfg.lr_anneal_steps[1]:
-            raise InputError(
-                f"lr_anneal_steps must be (from, to) with 0 <= from < to, got {cfg.lr_anneal_steps}",
-                key="lr_anneal_steps",
             )
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(seed)

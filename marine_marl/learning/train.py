@@ -7,7 +7,6 @@ import csv
 import math
 import time
 from collections.abc import Callable
-from dataclasses import asdict, replace
 from pathlib import Path
 
 from marine_marl.errors import InputError
@@ -69,7 +68,7 @@ def train(
                 file=str(ckpt_path),
                 key="config",
             )
-        cfg = replace(cfg_saved, **{k: getattr(cfg, k) for k in LEG_SETTINGS if k in (config or {})})
+        cfg = cfg_saved.model_copy(update={k: getattr(cfg, k) for k in LEG_SETTINGS if k in (config or {})})
     learner = (DDPG if algo == "ddpg" else PPO)(env, cfg, seed)
     if saved is not None:
         load_weights(learner.net, saved["weights"], ckpt_path)
@@ -77,7 +76,7 @@ def train(
     learner.start(seed + learner.iteration)
 
     def save():
-        save_checkpoint(ckpt_path, algo, asdict(cfg), layout, learner.net.state_dict(), learner.train_state())
+        save_checkpoint(ckpt_path, algo, cfg.model_dump(), layout, learner.net.state_dict(), learner.train_state())
 
     if resume:
         _drop_rows_after(csv_path, learner.iteration)  # logged after the checkpoint was written (a crash between saves)
