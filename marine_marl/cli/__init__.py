@@ -28,6 +28,7 @@ def main():
 
 def _register():
     from marine_marl.cli.bench import bench
+    from marine_marl.cli.checkpoint import checkpoint
     from marine_marl.cli.run import benchmark, evaluate, reproduce, run
     from marine_marl.cli.scenario import scenario
     from marine_marl.cli.train import plot_training, train
@@ -35,6 +36,7 @@ def _register():
 
     for command in (scenario, run, evaluate, benchmark, reproduce, train, plot_training, vessel, bench):
         main.add_command(command)
+    main.add_command(checkpoint)
 
 
 _register()

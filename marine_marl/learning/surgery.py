@@ -1,0 +1,71 @@
+"""Checkpoint surgery: a trained network changed so that training can go on with more inputs.
+
+``add_contacts`` widens a PPO checkpoint trained on the paper's observation to take the radar contacts as well
+(``EnvConfig.contacts``, docs/model.md "Radar contacts"). Every weight from a new input is zero, so the widened policy
+acts as before until training (``marine-marl train ... --resume`` with ``contacts: true`` under ``waters: {env:}``)
+teaches it to use them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import torch
+
+from marine_marl.errors import InputError
+from marine_marl.layout import CONTACTS_LAYOUT, Layout, has_contacts, radar_dims
+from marine_marl.learning.checkpoint import build_net, load_checkpoint, save_checkpoint, saved_config
+
+FIRST_LAYER = {"gru": "torso.core.weight_ih", "lstm": "torso.core.weight_ih", "mlp": "torso.core.0.weight"}
+
+
+def with_contacts(layout: Layout) -> Layout:
+    """``layout`` (``OBS_LAYOUT:n``) with the n radar lines' contacts appended, bounded as the environment bounds
+    them: a ship flag in [0, 1], closing and crossing speeds within twice the fastest ship's speed."""
+    n = radar_dims(layout.name)
+    if not n or has_contacts(layout.name):
+        raise InputError(f"layout {layout.name!r} is not the paper's observation of radar lines", key="layout.name")
+    s = layout.obs_high[n + 1]  # the OS state after the radar lengths: [rudder, speed, ...] (Eq. 16)
+    return replace(
+        layout,
+        name=f"{CONTACTS_LAYOUT}:{n}",
+        obs_dim=layout.obs_dim + 3 * n,
+        obs_low=(*layout.obs_low, *[0.0] * n, *[-2.0 * s] * (2 * n)),
+        obs_high=(*layout.obs_high, *[1.0] * n, *[2.0 * s] * (2 * n)),
+    )
+
+
+def widen(w: torch.Tensor, n_obs: int, n_new: int) -> torch.Tensor:
+    """First-layer weights (out, n_obs + n_near) -> (out, n_obs + n_new + n_near): the network's input is the linear
+    map of the observation, then the radar's near-field copy (``ObsNorm``); the contacts join the observation's end."""
+    zeros = torch.zeros(w.shape[0], n_new, dtype=w.dtype)
+    return torch.cat([w[:, :n_obs], zeros, w[:, n_obs:]], dim=1)
+
+
+def add_contacts(src, dst) -> Layout:
+    """Write to ``dst`` the PPO checkpoint ``src`` widened to see the radar contacts, its optimizer state with it so
+    that training resumes from it; returns the new layout. InputError for a DDPG checkpoint or one that already sees
+    them."""
+    ck = load_checkpoint(src)
+    cfg = saved_config(ck, src)
+    if ck["algo"] == "ddpg":
+        raise InputError(f"widening is written for PPO checkpoints, not {ck['algo']}", file=str(src), key="algo")
+    if has_contacts(ck["layout"].name):
+        raise InputError(
+            f"already sees the radar contacts (layout {ck['layout'].name!r})", file=str(src), key="layout.name"
+        )
+    layout = with_contacts(ck["layout"])
+    n_obs, n_new = ck["layout"].obs_dim, layout.obs_dim - ck["layout"].obs_dim
+    name = FIRST_LAYER[cfg.torso]
+    net = build_net(ck["algo"], cfg, layout)
+    weights = {**ck["weights"], name: widen(ck["weights"][name], n_obs, n_new)}
+    for buffer in ("norm.center", "norm.inv_half"):  # the new bounds' affine map
+        weights[buffer] = net.state_dict()[buffer]
+    train_state = ck["train_state"]
+    if train_state is not None:  # Adam's moments of the widened weights widen with them, at zero
+        index = [n for n, _ in net.named_parameters()].index(name)
+        moments = train_state["optimizer"]["state"][index]
+        for key in ("exp_avg", "exp_avg_sq"):
+            moments[key] = widen(moments[key], n_obs, n_new)
+    save_checkpoint(dst, ck["algo"], ck["config"], layout, weights, train_state)
+    return layout
