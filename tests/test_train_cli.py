@@ -6,6 +6,7 @@ import pytest
 from click.testing import CliRunner
 
 from marine_marl.cli import main
+from marine_marl.cli.train import read_training_config
 from marine_marl.env import World
 from marine_marl.errors import InputError
 from marine_marl.learning.train import train
@@ -99,3 +100,38 @@ def test_plot_training(run_dir, tmp_path):
     res = CliRunner().invoke(main, ["plot-training", str(run_dir), "-o", str(out)])
     assert res.exit_code == 0, res.output
     assert "ppo-gru: 1 run(s)" in res.output and out.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize(
+    "text,key,problem",
+    [
+        ("waters: {}\nlarner: {}\n", "larner", "unknown section; a training config has waters and learner"),
+        ("waters: 3\n", "waters", "valid dictionary"),
+        ("waters: {n_envs: many}\n", "waters.n_envs", "valid integer"),
+        ("waters: {env: {radar: {lines: 9}}}\n", "waters.env.radar.lines", "unknown setting 'lines'; known: n_lines"),
+        ("waters: {generator: {waters: {isles: 2}}}\n", "waters.generator.waters.isles", "unknown setting 'isles'"),
+        ("waters: {goal: {max_nm: -1}}\n", "waters.goal.max_nm", "greater than 0"),
+        ("learner: [1]\n", "learner", "must be a mapping"),
+        ("learner: {gama: 0.9}\n", "learner.gama", "unknown setting 'gama'; known: torso,"),
+        ("learner: {gamma: high}\n", "learner.gamma", "valid number"),
+        ("learner: {head_sizes: [64, wide]}\n", "learner.head_sizes[1]", "valid integer"),
+        ("learner: {torso: lstm}\n", "learner.torso", "ppo-gru has a gru torso, not 'lstm'"),
+        ("learner: {lr_anneal_steps: [9, 3]}\n", "learner.lr_anneal_steps", "0 <= from < to"),
+    ],
+)
+def test_every_bad_training_setting_is_located(tmp_path, text, key, problem):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(text)
+    with pytest.raises(InputError) as e:
+        read_training_config(str(cfg), "ppo-gru")
+    assert (e.value.file, e.value.key) == (str(cfg), key) and problem in e.value.problem
+    res = CliRunner().invoke(main, ["train", "--algo", "ppo-gru", "--config", str(cfg), "--out", str(tmp_path / "o")])
+    assert res.exit_code == 1 and f"{cfg}: {key}: " in res.output and not (tmp_path / "o").exists()
+
+
+def test_a_ddpg_setting_is_checked_against_ddpg(tmp_path):
+    cfg = tmp_path / "ddpg.yaml"
+    cfg.write_text("learner: {tau: 0.01, learning_rate: 0.001}\n")
+    with pytest.raises(InputError, match="unknown setting 'learning_rate'; known: hidden_sizes") as e:
+        read_training_config(str(cfg), "ddpg")
+    assert e.value.key == "learner.learning_rate"

@@ -9,16 +9,33 @@ import click
 from marine_marl.errors import InputError, read_yaml_mapping
 
 ALGOS = ("ppo-gru", "ppo-lstm", "ppo-mlp", "ddpg")
+SECTIONS = ("waters", "learner")
 
 
-def _read_config(path) -> tuple[dict, dict]:
-    """A training config file: ``waters`` (TrainingWatersConfig fields) and ``learner`` (PPO or DDPG settings)."""
-    if path is None:
-        return {}, {}
-    doc = read_yaml_mapping(path, "training config")
-    if set(doc) - {"waters", "learner"}:
-        raise InputError("a training config has the keys 'waters' and 'learner' only", file=str(path))
-    return doc.get("waters") or {}, doc.get("learner") or {}
+def read_training_config(path, algo: str):
+    """A training config file (None: all defaults): ``waters`` as a TrainingWatersConfig and ``learner``, the
+    algorithm's settings, checked; an InputError names the file and the key path (``learner.gamma``)."""
+    from pydantic import ValidationError
+
+    from marine_marl.env.training import TrainingWatersConfig
+    from marine_marl.learning.checkpoint import located, make_config
+
+    doc = {} if path is None else read_yaml_mapping(path, "training config")
+    for key in doc:
+        if key not in SECTIONS:
+            raise InputError(
+                f"unknown section; a training config has {' and '.join(SECTIONS)}", file=str(path), key=str(key)
+            )
+    waters, learner = ({} if doc.get(k) is None else doc[k] for k in SECTIONS)
+    try:
+        wcfg = TrainingWatersConfig.model_validate(waters)
+    except ValidationError as e:
+        raise located(e, TrainingWatersConfig, path, "waters") from None
+    try:
+        make_config(algo, learner)
+    except InputError as e:
+        raise InputError(e.problem, file=str(path), key="learner" + (f".{e.key}" if e.key else "")) from None
+    return wcfg, learner
 
 
 @click.command()
@@ -27,7 +44,8 @@ def _read_config(path) -> tuple[dict, dict]:
     "--config",
     "config_path",
     type=click.Path(dir_okay=False, exists=True),
-    help="YAML with 'waters' (training waters) and 'learner' (hyperparameters) sections.",
+    help="YAML with 'waters' (training waters) and 'learner' (hyperparameters) sections; 'marine-marl config show' "
+    "prints every setting.",
 )
 @click.option("--steps", default=2_000_000, show_default=True, help="Environment steps in all.")
 @click.option("--seed", default=0, show_default=True, help="Seed of the waters, the networks and the sampling.")
@@ -35,17 +53,10 @@ def _read_config(path) -> tuple[dict, dict]:
 @click.option("--resume", is_flag=True, help="Continue the run in OUT from its checkpoint.")
 def train(algo, config_path, steps, seed, out_dir, resume):
     """Train an own-ship policy in generated restricted waters (§4.2); logs, TensorBoard and checkpoint.pt in OUT."""
-    from pydantic import ValidationError
-
-    from marine_marl.env.training import TrainingWatersConfig, training_env
+    from marine_marl.env.training import training_env
     from marine_marl.learning.train import train as run_training
 
-    waters, learner = _read_config(config_path)
-    try:
-        wcfg = TrainingWatersConfig.model_validate(waters)
-    except ValidationError as e:
-        err = e.errors()[0]
-        raise InputError(err["msg"], file=config_path, key="waters." + ".".join(map(str, err["loc"]))) from None
+    wcfg, learner = read_training_config(config_path, algo)
     result = run_training(
         algo, lambda: training_env(wcfg, seed), steps, seed=seed, out_dir=out_dir, config=learner, resume=resume
     )
