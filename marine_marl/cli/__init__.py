@@ -29,12 +29,13 @@ def main():
 def _register():
     from marine_marl.cli.bench import bench
     from marine_marl.cli.checkpoint import checkpoint
+    from marine_marl.cli.config import config
     from marine_marl.cli.run import benchmark, evaluate, reproduce, run
     from marine_marl.cli.scenario import scenario
     from marine_marl.cli.train import plot_training, train
     from marine_marl.cli.vessel import vessel
 
-    for command in (scenario, run, evaluate, benchmark, reproduce, train, plot_training, vessel, bench):
+    for command in (scenario, run, evaluate, benchmark, reproduce, train, plot_training, vessel, bench, config):
         main.add_command(command)
     main.add_command(checkpoint)
 
