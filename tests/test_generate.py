@@ -275,13 +275,13 @@ def _straight_cpa(os_pos, os_vel, ts_start, ts_goal, ts_speed):
 
 
 def test_training_waters_place_traffic_on_the_own_ships_present_course():
-    assert training_env(TrainingWatersConfig(n_envs=2, ts_counts=(2,)), seed=0).world.ts_placer is None
+    assert training_env(TrainingWatersConfig(n_envs=2, ts_counts=(2,)), seed=0).world.hooks.ts_placer is None
     env = training_env(TrainingWatersConfig(n_envs=4, ts_counts=(2,), ts_arrival_s=5.0), seed=0)  # enter at once
     env.reset(0)
     w, met = env.world, 0
     assert w.active.sum() == 4 + sum(w.active[b, 1] for b in range(4))  # entered on the first step or offstage
     for b in range(w.n_envs):
-        track = w.ts_placer(b, 1, w)
+        track = w.hooks.ts_placer(b, 1, w)
         if track is not None:
             own = w.own[b]
             os_vel = 14.0 * np.array([math.sin(w.heading[b, own]), math.cos(w.heading[b, own])])
@@ -309,7 +309,7 @@ def test_training_waters_can_start_each_episode_from_a_new_placement():
     starts(env, 0)
     w.needs_reset[1] = True  # env 1's episode ended: the next step restarts it, with new ships
     env.step(np.zeros((3, 2), np.float32))
-    assert (np.hypot(*(w.pos[1] - p0[1]).T) > 0.1).all() and np.array_equal(w.goal[1], w._scenario_goal[1])
+    assert (np.hypot(*(w.pos[1] - p0[1]).T) > 0.1).all() and np.array_equal(w.goal[1], w.scenario_goal[1])
     assert not np.array_equal(w.goal[1], g0[1])
 
 

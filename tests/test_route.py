@@ -7,6 +7,7 @@ import pytest
 import shapely
 
 from marine_marl.env import World
+from marine_marl.env.hooks import WorldHooks
 from marine_marl.geo.chart import Chart
 from marine_marl.geo.projection import LocalProjection
 from marine_marl.scenario import load_scenario_text
@@ -97,26 +98,24 @@ def test_the_observation_steers_for_the_route_point_and_the_reward_counts_the_di
 
 
 def test_a_new_placement_may_bring_a_longer_route():
-    w = World(
-        [
-            load_scenario_text(
-                "name: p\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 2], "
-                "speed_kn: 10, controller: external}\n"
+    def placer(b, world):
+        return [
+            Ship(
+                id="os",
+                role="own",
+                start=(0, 0),
+                waypoints=[(0, 1), (1, 1)],
+                goal=(1, 0),
+                speed_kn=10,
+                controller="external",
             )
         ]
+
+    scenario = load_scenario_text(
+        "name: p\nships:\n  - {id: os, role: own, start: [0, 0], goal: [0, 2], speed_kn: 10, controller: external}\n"
     )
-    assert w.route.shape[2] == 1
-    w.ship_placer = lambda b, world: [
-        Ship(
-            id="os",
-            role="own",
-            start=(0, 0),
-            waypoints=[(0, 1), (1, 1)],
-            goal=(1, 0),
-            speed_kn=10,
-            controller="external",
-        )
-    ]
+    assert World([scenario]).route.shape[2] == 1
+    w = World([scenario], hooks=WorldHooks(ship_placer=placer))
     w.reset(0)
     assert w.route.shape[2] == 3 and w.route_len[0, 0] == 3
     assert np.array_equal(w.target[0, 0], (0, 1)) and w.d_to_go[0, 0] == pytest.approx(3.0)

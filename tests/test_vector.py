@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
+from marine_marl.env.hooks import WorldHooks
 from marine_marl.env.vector import OwnShipVecEnv
 from marine_marl.scenario import load_scenario, load_scenario_text
 from marine_marl.units import kn_to_ms
@@ -51,7 +52,7 @@ def test_new_goal_on_arrival_keeps_the_episode_going():
         goals.append((b, i))
         return pos + np.array([0.0, 0.5])
 
-    env = OwnShipVecEnv([load_scenario_text(SHORT)], goal_sampler=sampler)
+    env = OwnShipVecEnv([load_scenario_text(SHORT)], hooks=WorldHooks(goal_sampler=sampler))
     env.reset(0)
     rewards = []
     for _ in range(38):
@@ -86,9 +87,8 @@ def test_traffic_enters_when_given_a_track_and_leaves_past_its_goal_or_its_encou
         return None if track is None else (np.array(track[0]), np.array(track[1]), track[2])
 
     text = SHORT.replace("max_steps: 40", "max_steps: 60").replace("[0, 0.5]", "[0, 9]")
-    env = OwnShipVecEnv([load_scenario_text(text)])
+    env = OwnShipVecEnv([load_scenario_text(text)], hooks=WorldHooks(ts_placer=placer))
     w = env.world
-    w.ts_placer = placer
     env.reset(0)
     assert not w.active[0, 0] and w.active[0, 1]  # the TS starts offstage
     for _ in range(4):

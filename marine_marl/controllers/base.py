@@ -40,6 +40,8 @@ class Controller:
     """A ship behaviour: ``act`` returns (B, N, 2) commands [rudder deg (+ starboard), speed kn]."""
 
     name = "controller"
+    learned = False  # a trained policy: §3.3.2's speed rule and the transit autopilot apply to its commands
+    contacts = False  # it reads the radar contacts in ShipView.observation
 
     def reset(self, shape: tuple[int, int], envs: np.ndarray) -> None:
         """Forget what was carried for the environments selected by ``envs`` (B,); stateless controllers need

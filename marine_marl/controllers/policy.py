@@ -19,12 +19,17 @@ class PolicyController(Controller):
     being that layout's."""
 
     name = "policy"
+    learned = True
 
     def __init__(self, path, layout_for: Callable[[str], Layout]):
         self.path = str(path)
         ck = load_checkpoint(path)
         check_layout(ck["layout"], layout_for(ck["layout"].name), self.path)
         self.policy = Policy.of(ck, path)
+
+    @property
+    def contacts(self) -> bool:
+        return self.policy.contacts
 
     def reset(self, shape: tuple[int, int], envs: np.ndarray) -> None:
         self.policy.reset(np.repeat(envs, shape[1]))  # one row of state per ship, env-major

@@ -17,9 +17,11 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from marine_marl.env.config import EnvConfig
+from marine_marl.env.hooks import WorldHooks
 from marine_marl.env.vector import OwnShipVecEnv
 from marine_marl.errors import InputError
 from marine_marl.geo.chart import Chart
+from marine_marl.scenario import Scenario
 from marine_marl.scenario.generate import (
     GenerationError,
     GeneratorConfig,
@@ -45,7 +47,7 @@ class TrainingWatersConfig(BaseModel):
         gt=0.0,
         description="None: the TSs are the generator's, placed once "
         "to meet the OS on its first route (§4.2). A time (s): the TSs are traffic "
-        "that comes and goes (``World.ts_placer``), each offstage TS entering after "
+        "that comes and goes (``WorldHooks.ts_placer``), each offstage TS entering after "
         "this long on average, on a collision course with the OS's present motion "
         "(``meet_again``), and leaving once its encounter is over.",
     )
@@ -104,18 +106,23 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
             scenarios.append(generate_scenario(seed * cfg.n_envs + b, int(n), "train", cfg.generator))
             continue
         scenarios.append(scenario_in(chart, origin, seed * cfg.n_envs + b, int(n), "train", cfg.generator))
-    env = OwnShipVecEnv(scenarios, cfg.env, goal_sampler=None)
-    charts, chart_id = env.world.charts, env.world.chart_id
-    env.world.goal_sampler = lambda b, i, pos, g: sample_goal(charts[chart_id[b]], pos, g, cfg.goal)
-    if cfg.ts_arrival_s is not None:
-        enter_p = env.world.dt_s / cfg.ts_arrival_s  # per step: arrivals a Poisson process of mean ts_arrival_s
+    return OwnShipVecEnv(scenarios, cfg.env, hooks=training_hooks(cfg, scenarios, counts))
 
-        def placer(b, i, w):
+
+def training_hooks(cfg: TrainingWatersConfig, scenarios: list[Scenario], counts: np.ndarray) -> WorldHooks:
+    """The training waters' protocol: a new goal on each arrival (``goal``), with ``ts_arrival_s`` TSs that come
+    and go, with ``new_ships`` a fresh placement of env b's ``counts[b]`` TSs and its OS at every episode start."""
+    charts = [sc.chart() for sc in scenarios]
+    ts_placer = ship_placer = None
+    if cfg.ts_arrival_s is not None:
+        enter_p = scenarios[0].dt_s / cfg.ts_arrival_s  # per step: arrivals a Poisson process of mean ts_arrival_s
+
+        def ts_placer(b, i, w):
             if w.rng[b].random() >= enter_p:
                 return None
             own = w.own[b]
             return meet_again(
-                charts[chart_id[b]],
+                charts[b],
                 w.rng[b],
                 w.pos[b, own],
                 w.heading[b, own],
@@ -124,19 +131,21 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv:
                 cfg.generator,
             )
 
-        env.world.ts_placer = placer
     if cfg.new_ships:
 
         def ship_placer(b, w):
             try:
                 return place_ships(
-                    charts[chart_id[b]], int(w.rng[b].integers(2**31)), int(counts[b]), "train", cfg.generator
+                    charts[b], int(w.rng[b].integers(2**31)), int(counts[b]), "train", cfg.generator
                 ).ships
             except GenerationError:  # rare: keep the placement the env had
                 return None
 
-        env.world.ship_placer = ship_placer
-    return env
+    return WorldHooks(
+        goal_sampler=lambda b, i, pos, rng: sample_goal(charts[b], pos, rng, cfg.goal),
+        ts_placer=ts_placer,
+        ship_placer=ship_placer,
+    )
 
 
 def _chart_windows(folder: str) -> list[tuple[Path, tuple[float, float]]]:

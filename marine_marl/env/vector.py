@@ -12,6 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from marine_marl.env.config import EnvConfig
+from marine_marl.env.hooks import WorldHooks
 from marine_marl.env.world import Outcome, World
 from marine_marl.scenario import Scenario
 
@@ -19,9 +20,9 @@ from marine_marl.scenario import Scenario
 class OwnShipVecEnv:
     """B environments stepped together; the caller's actions drive each environment's own ship."""
 
-    def __init__(self, scenarios: Sequence[Scenario], config: EnvConfig | None = None, goal_sampler=None):
+    def __init__(self, scenarios: Sequence[Scenario], config: EnvConfig | None = None, hooks: WorldHooks | None = None):
         cfg = (config or EnvConfig()).model_copy(update={"episode_end": "own"})
-        self.world = w = World(scenarios, cfg, goal_sampler=goal_sampler)
+        self.world = w = World(scenarios, cfg, hooks)
         self.n_envs = w.n_envs
         self._rows = np.arange(w.n_envs)
         low, high = w.observation_bounds()

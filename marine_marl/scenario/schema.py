@@ -114,6 +114,11 @@ class Scenario(_Strict):
         return next(s for s in self.ships if s.role == "own")
 
     @property
+    def base_dir(self) -> Path:
+        """The folder relative paths in the scenario (map, ``policy:PATH``) are read from: the file's own."""
+        return self._base_dir
+
+    @property
     def map_path(self) -> Path | None:
         return None if self.map is None else self._base_dir / self.map
 

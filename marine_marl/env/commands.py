@@ -1,0 +1,58 @@
+"""Command shaping: what a learning ship's command becomes before the dynamics see it. §3.3.2's speed rule (the free
+speed outside the action area, the speed authority inside it) and the transit autopilot of a policy-driven ship
+(§2.2: the action area times collision avoidance). docs/model.md, "Speed inside the action area" and "Steering
+outside the action area"."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from marine_marl.controllers.autopilot import Autopilot
+from marine_marl.env.config import EnvConfig
+from marine_marl.geo.segment_index import SegmentGrid
+from marine_marl.sensing.encounter import Encounter, EncounterReport
+
+DUTY_TO_ACT = np.zeros(max(Encounter) + 1, bool)  # by Encounter: the observer must act (Rules 13-15)
+DUTY_TO_ACT[[Encounter.HEAD_ON, Encounter.OVERTAKING, Encounter.CROSSING_GIVE_WAY]] = True
+
+
+def authorised_speed(
+    speed: np.ndarray, held_kn: np.ndarray, report: EncounterReport, encounter: np.ndarray, cfg: EnvConfig
+) -> np.ndarray:
+    """The commanded speed (B, N) a learning ship gets for the ``speed`` it asks (§3.3.2): ``free_speed_kn`` while no
+    TS is in its action area; with ``speed_authority`` "duty", also the speed it had (``held_kn``) while the TSs in it
+    set no duty to act (none head-on, overtaken or to give way to, none in its domain): Rule 17 stands it on."""
+    if cfg.free_speed_kn is None:
+        return speed
+    crowded = report.n_in_action_area > 0
+    if cfg.speed_authority == "duty":
+        duty = DUTY_TO_ACT[encounter].any(axis=-1) | report.in_danger
+        speed = np.where(crowded & ~duty, held_kn, speed)
+    return np.where(crowded, speed, cfg.free_speed_kn)
+
+
+class TransitAutopilot:
+    """Steers the policy-driven ships in transit (``EnvConfig.transit_autopilot``) for the point each steers for: no
+    TS in the action area, which times collision avoidance (§2.2), and that point in sight, so that no land needs
+    avoiding on the way. Its autopilot is built on first use: the yaw gain runs a turning trial."""
+
+    def __init__(self, vessels: np.ndarray, grid: SegmentGrid, chart_id: np.ndarray, sight_clearance_nm: float):
+        self.vessels, self.grid, self.chart_id, self.clearance = vessels, grid, chart_id, sight_clearance_nm
+        self._autopilot = None
+
+    def in_transit(
+        self, learned: np.ndarray, n_in_action_area: np.ndarray, pos: np.ndarray, target: np.ndarray
+    ) -> np.ndarray:
+        """(B, N): the ``learned`` ships in transit."""
+        free = learned & (n_in_action_area == 0)
+        if not free.any():
+            return free
+        return free & self.grid.in_sight(self.chart_id, pos, target, free, self.clearance)
+
+    def rudder_deg(
+        self, heading: np.ndarray, heading_error: np.ndarray, sog_kn: np.ndarray, max_rudder_deg: np.ndarray, dt_s
+    ) -> np.ndarray:
+        """(B, N) deg: the autopilot's rudder toward the point each ship steers for."""
+        if self._autopilot is None:
+            self._autopilot = Autopilot(self.vessels)
+        return self._autopilot.rudder_deg(heading, heading + heading_error, sog_kn, max_rudder_deg, dt_s)

@@ -1,0 +1,97 @@
+"""Episode events of the World: how each ship's episode ends (``Outcome``), and what the World does with its hooks'
+answers (``marine_marl.env.hooks``): new goals on arrival, traffic that enters and leaves, ships placed afresh."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from marine_marl.sensing.encounter import Encounter
+from marine_marl.units import NM, kn_to_ms
+from marine_marl.vessel.dynamics import ShipState
+
+if TYPE_CHECKING:
+    from marine_marl.env.world import World
+    from marine_marl.scenario import Ship
+
+
+class Outcome:
+    """How each ship's episode ended (``World.outcome``)."""
+
+    RUNNING, GOAL, COLLISION, GROUNDING, TIMEOUT = 0, 1, 2, 3, 4
+    NAMES = ("running", "goal", "collision", "grounding", "timeout")
+
+
+def new_goals(w: World, reached: np.ndarray) -> None:
+    """Draw a new goal for each ship that reached its own; its route becomes that goal alone."""
+    for b, i in np.argwhere(reached):
+        goal = np.asarray(w.hooks.goal_sampler(b, i, w.pos[b, i], w.rng[b]), dtype=np.float64)
+        w.goal[b, i] = goal
+        w.route[b, i] = goal
+        w.route_idx[b, i] = w.route_len[b, i] - 1  # the route's last point, so nothing is left to pass
+        w.leg_start[b, i] = w.pos[b, i]
+        w.hold_heading[b, i] = np.arctan2(*(goal - w.pos[b, i]))
+    w.goal_steps[reached] = 0
+    w.goals_reached += reached
+
+
+def traffic_done(w: World) -> np.ndarray:
+    """(B, N): the TSs whose encounter with the own ship is over (opening, outside its action area) or that are past
+    their goal (abaft the beam)."""
+    rows = np.arange(w.n_envs)
+    r = w.report
+    opening = (r.tcpa_s[rows, w.own] <= 0.0) & ~r.in_action_area[rows, w.own]
+    return opening | (np.abs(w.heading_error) > np.pi / 2)
+
+
+def traffic_enters(w: World) -> bool:
+    """Each offstage TS of an env whose own ship sails enters on the track ``ts_placer`` draws for it, if any.
+    Whether any entered."""
+    offstage = w.real & ~w.is_own & ~w.active & w.active[np.arange(w.n_envs), w.own][:, None]
+    entered = False
+    for b, i in np.argwhere(offstage):
+        track = w.hooks.ts_placer(b, i, w)
+        if track is not None:
+            _enter(w, b, i, *track)
+            entered = True
+    return entered
+
+
+def _enter(w: World, b: int, i: int, start, goal, speed_kn: float) -> None:
+    """TS i of env b enters at ``start`` (nm), heading for ``goal`` at ``speed_kn``, its encounters forgotten: new
+    traffic, not a manoeuvre."""
+    start, goal = np.asarray(start, np.float64), np.asarray(goal, np.float64)
+    psi = float(np.arctan2(*(goal - start)))
+    fresh = ShipState.create(1, 1, x=start[0] * NM, y=start[1] * NM, psi=psi, u=kn_to_ms(speed_kn))
+    w.state.data[b, i] = fresh.data[0, 0]
+    w.pos[b, i] = start
+    w.goal[b, i] = w.route[b, i] = goal
+    w.leg_start[b, i] = start
+    w.route_idx[b, i] = w.route_len[b, i] - 1
+    w.hold_heading[b, i], w.hold_speed_kn[b, i] = psi, speed_kn
+    w.command[b, i] = 0.0, speed_kn
+    w.enc_state.encounter[b, i, :] = w.enc_state.encounter[b, :, i] = Encounter.NONE
+    w.course_log.restart(b, i, psi)
+    w.active[b, i], w.outcome[b, i] = True, Outcome.RUNNING
+
+
+def place(w: World, b: int, ships: Sequence[Ship]) -> None:
+    """Env b's ships start from ``ships`` (one per real ship, in order); a padded slot copies the last, as the World
+    pads a scenario."""
+    n = int(w.real[b].sum())
+    if len(ships) != n:
+        raise ValueError(f"ship_placer gave {len(ships)} ships for env {b}'s {n}")
+    k = max(w.route.shape[2], *(len(s.route) for s in ships))
+    if k > w.route.shape[2]:  # a longer route than any so far: every route padded with its goal
+        grow = ((0, 0), (0, 0), (0, k - w.route.shape[2]), (0, 0))
+        w.route, w.scenario_route = (np.pad(r, grow, mode="edge") for r in (w.route, w.scenario_route))
+    for i in range(w.n_ships):
+        s = ships[min(i, n - 1)]
+        w.start[b, i] = s.start
+        w.start_heading[b, i], w.start_speed_kn[b, i] = np.radians(s.heading_deg), s.speed_kn
+        w.scenario_goal[b, i] = s.goal
+        w.scenario_route[b, i] = [*s.route, *[s.goal] * (k - len(s.route))]
+        w.route_len[b, i] = len(s.route)
+        w.in_sight[b, i] = s.waypoints_in_sight
