@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from marine_marl.rewards import RewardConfig, compute_rewards, obstacle_distance
+from marine_marl.rewards import RewardConfig, compute_rewards
 from marine_marl.sensing.encounter import Compliance as C
 
 CFG = RewardConfig()
@@ -44,16 +44,6 @@ def test_ending_collision_first_then_goal():
     assert terms.ending.tolist() == [[-2000.0, -2000.0, 5000.0, 0.0, -2000.0]]
 
 
-def test_obstacle_distance_is_the_nearer_of_land_and_other_ships():
-    land = np.array([[0.3, 0.05, 0.3]])
-    ranges = np.array([[[0.0, 0.2, 0.9], [0.2, 0.0, 0.4], [0.9, 0.4, 0.0]]])
-    got = obstacle_distance(land, ranges, np.array([[True, True, True]]))
-    np.testing.assert_allclose(got, [[0.2, 0.05, 0.3]])
-    got = obstacle_distance(land, ranges, np.array([[True, False, True]]))  # an ended ship is no obstacle
-    np.testing.assert_allclose(got, [[0.3, 0.05, 0.3]])
-
-
-@pytest.mark.parametrize("unit, per_nm", [("m", 1852.0), ("nm", 1.0)])
 def test_guided_rewards_closing_on_the_goal(unit, per_nm):
     step = 14 * 5 / 3600  # 14 kn for 5 s straight at the goal: 0.01944 nm, 36.01 m
     terms = rewards(

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from synthetic import synthetic_channel
 
 from marine_marl.geo.segment_index import SegmentGrid
 from marine_marl.sensing.action_area import ActionAreaConfig, action_area_radius
-from marine_marl.sensing.bench import synthetic_channel
 from marine_marl.sensing.radar import RadarConfig, RadarHit, cast_radar, cast_ray
 
 CFG = RadarConfig()

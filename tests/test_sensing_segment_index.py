@@ -1,9 +1,9 @@
 """The segment grid: buckets complete and exact, clearances, and the nearest-distance query against brute force."""
 
 import numpy as np
+from synthetic import synthetic_channel
 
 from marine_marl.geo.segment_index import SegmentGrid, _chessboard_clearance, _segment_touches_box, track_is_clear
-from marine_marl.sensing.bench import synthetic_channel
 
 
 def test_buckets_hold_exactly_the_segments_that_touch_each_cell():

@@ -89,13 +89,6 @@ class RewardTerms:
     total: np.ndarray
 
 
-def obstacle_distance(land_nm: np.ndarray, range_nm: np.ndarray, active: np.ndarray) -> np.ndarray:
-    """Eq. 18's d_obs (B, N): the nearer of the land clearance (``SegmentGrid.nearest_distance``) and the nearest
-    other active ship's centre (``EncounterReport.range_nm``)."""
-    others = active[:, None, :] & ~np.eye(active.shape[1], dtype=bool)
-    return np.minimum(land_nm, np.where(others, range_nm, np.inf).min(axis=-1))
-
-
 def compute_rewards(
     d_obstacle_nm: np.ndarray,
     land_nm: np.ndarray,
