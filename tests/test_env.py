@@ -310,6 +310,7 @@ def test_env_config_file_is_read_and_its_errors_are_located(tmp_path):
     for text, key in (
         ("speed_authority: sometimes\n", "speed_authority"),
         ("radar: {range_nm: -1}\n", "radar.range_nm"),
+        ("rewards: {d_collision_nm: 0.2}\n", "rewards.d_collision_nm"),  # the scenario's, never overwritten silently
         ("[1, 2]\n", None),
         ("a: [unclosed\n", None),
     ):

@@ -4,9 +4,14 @@ import numpy as np
 import pytest
 
 from marine_marl.rewards import RewardConfig, compute_rewards
+from marine_marl.scenario import Scenario
 from marine_marl.sensing.encounter import Compliance as C
 
 CFG = RewardConfig()
+D_COLLISION, D_GOAL = (
+    Scenario.model_fields["collision_distance_nm"].default,
+    Scenario.model_fields["goal_distance_nm"].default,
+)
 N_LINES = 37
 
 
@@ -16,8 +21,8 @@ def rewards(n, cfg=CFG, **given):
     state = {
         "d_obstacle_nm": np.full((1, n), 1.0),
         "land_nm": np.full((1, n), 1.0),
-        "d_goal_nm": np.full((1, n), 2.0),
-        "prev_d_goal_nm": np.full((1, n), 2.0),
+        "d_to_go_nm": np.full((1, n), 2.0),
+        "prev_d_to_go_nm": np.full((1, n), 2.0),
         "steps": np.full((1, n), 10),
         "radar_nm": np.full((1, n, N_LINES), 5.0),
         "domain_radii": np.full((1, n, N_LINES), 0.2),
@@ -26,30 +31,31 @@ def rewards(n, cfg=CFG, **given):
         "heading_error": np.zeros((1, n)),
     }
     state.update(given)
-    if "prev_d_goal_nm" not in given:
-        state["prev_d_goal_nm"] = state["d_goal_nm"]
-    return compute_rewards(**state, cfg=cfg)
+    if "prev_d_to_go_nm" not in given:
+        state["prev_d_to_go_nm"] = state["d_to_go_nm"]
+    return compute_rewards(**state, cfg=cfg, d_collision_nm=D_COLLISION, d_goal_nm=D_GOAL)
 
 
 def test_table2_defaults():
     assert (CFG.beta, CFG.gamma, CFG.zeta, CFG.eta) == (-0.35, 6.0, -3.5, 0.008)
     assert (CFG.r_collision, CFG.r_goal, CFG.gamma_h, CFG.eta_h) == (-2000.0, 5000.0, 2.0, 5.0)
-    assert (CFG.d_collision_nm, CFG.d_goal_nm) == (0.136, 0.12)
+    assert (D_COLLISION, D_GOAL) == (0.136, 0.12)  # the scenario's, the one source of Eq. 18's distances
 
 
 def test_ending_collision_first_then_goal():
     terms = rewards(
-        5, d_obstacle_nm=np.array([[0.1, 0.136, 0.5, 0.5, 0.1]]), d_goal_nm=np.array([[3.0, 3.0, 0.1, 3.0, 0.05]])
+        5, d_obstacle_nm=np.array([[0.1, 0.136, 0.5, 0.5, 0.1]]), d_to_go_nm=np.array([[3.0, 3.0, 0.1, 3.0, 0.05]])
     )
     assert terms.ending.tolist() == [[-2000.0, -2000.0, 5000.0, 0.0, -2000.0]]
 
 
+@pytest.mark.parametrize("unit, per_nm", [("m", 1852.0), ("nm", 1.0)])
 def test_guided_rewards_closing_on_the_goal(unit, per_nm):
     step = 14 * 5 / 3600  # 14 kn for 5 s straight at the goal: 0.01944 nm, 36.01 m
     terms = rewards(
         2,
-        d_goal_nm=np.array([[2.0 - step, 2.0 + step]]),
-        prev_d_goal_nm=np.array([[2.0, 2.0]]),
+        d_to_go_nm=np.array([[2.0 - step, 2.0 + step]]),
+        prev_d_to_go_nm=np.array([[2.0, 2.0]]),
         cfg=RewardConfig(guided_distance_unit=unit),
     )
     np.testing.assert_allclose(terms.guided, [[0.35 * step * per_nm, -0.35 * step * per_nm]])
@@ -91,6 +97,8 @@ def test_colregs_cases():
         np.ones((7, 3), bool),
         np.zeros((7, 3)),
         CFG,
+        D_COLLISION,
+        D_GOAL,
     )
     np.testing.assert_allclose(
         terms.colregs[:, 0],
@@ -129,7 +137,7 @@ def test_land_clearance_grows_linearly_to_zeta_land_at_d_collision():
 
 
 def test_path_penalty_grows_with_steps_and_stops_at_the_goal():
-    terms = rewards(3, steps=np.array([[1, 50, 50]]), d_goal_nm=np.array([[2.0, 2.0, 0.1]]))
+    terms = rewards(3, steps=np.array([[1, 50, 50]]), d_to_go_nm=np.array([[2.0, 2.0, 0.1]]))
     np.testing.assert_allclose(terms.path, [[-0.008 / 5, -0.008 * 50 / 5, 0.0]])
 
 
@@ -138,8 +146,8 @@ def test_sum_and_inactive_ships():
     radar[0, 0, 3] = 0.1
     terms = rewards(
         2,
-        d_goal_nm=np.array([[1.5, 1.5]]),
-        prev_d_goal_nm=np.array([[1.52, 1.5]]),
+        d_to_go_nm=np.array([[1.5, 1.5]]),
+        prev_d_to_go_nm=np.array([[1.52, 1.5]]),
         radar_nm=radar,
         compliance=np.array([[[0, C.VIOLATION], [C.COMPLIANT, 0]]], np.int8),
         active=np.array([[True, False]]),
@@ -163,7 +171,7 @@ def test_weights_are_config():
     terms = rewards(
         2,
         cfg,
-        d_goal_nm=np.array([[3.0, 0.1]]),
+        d_to_go_nm=np.array([[3.0, 0.1]]),
         compliance=np.array([[[0, C.COMPLIANT], [0, 0]]]),
         radar_nm=np.concatenate([np.full((1, 1, N_LINES), 5.0), np.zeros((1, 1, N_LINES))], axis=1),
         domain_radii=np.full((1, 2, N_LINES), 0.5 / np.sqrt(N_LINES)),
@@ -180,8 +188,8 @@ def test_batched_equals_one_env_at_a_time():
     state = {
         "d_obstacle_nm": rng.uniform(0, 1, (B, N)),
         "land_nm": rng.uniform(0, 1, (B, N)),
-        "d_goal_nm": rng.uniform(0, 3, (B, N)),
-        "prev_d_goal_nm": rng.uniform(0, 3, (B, N)),
+        "d_to_go_nm": rng.uniform(0, 3, (B, N)),
+        "prev_d_to_go_nm": rng.uniform(0, 3, (B, N)),
         "steps": rng.integers(0, 1000, (B, N)),
         "radar_nm": rng.uniform(0, 5, (B, N, N_LINES)),
         "domain_radii": rng.uniform(0.15, 0.5, (B, N, N_LINES)),
@@ -190,7 +198,9 @@ def test_batched_equals_one_env_at_a_time():
         "heading_error": rng.uniform(-np.pi, np.pi, (B, N)),
     }
     cfg = RewardConfig(land_clearance_nm=0.5)
-    full = compute_rewards(**state, cfg=cfg)
+    full = compute_rewards(**state, cfg=cfg, d_collision_nm=D_COLLISION, d_goal_nm=D_GOAL)
     for b in range(B):
-        one = compute_rewards(**{k: v[b : b + 1] for k, v in state.items()}, cfg=cfg)
+        one = compute_rewards(
+            **{k: v[b : b + 1] for k, v in state.items()}, cfg=cfg, d_collision_nm=D_COLLISION, d_goal_nm=D_GOAL
+        )
         np.testing.assert_array_equal(one.total[0], full.total[b])

@@ -86,7 +86,7 @@ def test_the_observation_steers_for_the_route_point_and_the_reward_counts_the_di
     before = w.d_to_go[0, 0]
     res = w.step(np.array([[[0.0, 10.0]]]), driven=np.ones((1, 1), bool))
     assert w.route_idx[0, 0] == 0
-    beta = w.reward_cfg.beta * NM  # Eq. 19 in metres, on the distance to go along the route
+    beta = w.cfg.rewards.beta * NM  # Eq. 19 in metres, on the distance to go along the route
     assert res.rewards.guided[0, 0] == pytest.approx(beta * (w.d_to_go[0, 0] - before))
     assert w.d_to_go[0, 0] == pytest.approx(math.dist(w.pos[0, 0], (0, 1)) + 2.0)
     # in sight, the goal is steered for at once: 90° to starboard, 1 nm, and that is all there is to go

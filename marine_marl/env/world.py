@@ -66,11 +66,11 @@ class World:
         d_goal = {s.goal_distance_nm for s in self.scenarios}
         if len(d_col) > 1 or len(d_goal) > 1:
             raise InputError("scenarios batched together must share collision_distance_nm and goal_distance_nm")
-        self.reward_cfg = cfg.rewards.model_copy(update={"d_collision_nm": d_col.pop(), "d_goal_nm": d_goal.pop()})
-        c = self.reward_cfg.land_clearance_nm
-        if 0.0 < c <= self.reward_cfg.d_collision_nm:  # the penalty grows from c to d_collision, so c must lie beyond
+        self.d_collision_nm, self.d_goal_nm = d_col.pop(), d_goal.pop()  # Eq. 18's, the scenario's (Table 2)
+        c = cfg.rewards.land_clearance_nm
+        if 0.0 < c <= self.d_collision_nm:  # the penalty grows from c to d_collision, so c must lie beyond
             raise InputError(
-                f"{c} nm must exceed the collision distance ({self.reward_cfg.d_collision_nm} nm), or be 0 (off)",
+                f"{c} nm must exceed the collision distance ({self.d_collision_nm} nm), or be 0 (off)",
                 file=self.scenarios[0].name,
                 key="rewards.land_clearance_nm",
             )
@@ -293,7 +293,7 @@ class World:
             self.grid, self.chart_id, self.pos, self.heading, self.active, cfg.radar, parallel=self._threads
         )
         self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
-        reach = max(2.0 * self.reward_cfg.d_collision_nm, self.reward_cfg.land_clearance_nm)
+        reach = max(2.0 * self.d_collision_nm, cfg.rewards.land_clearance_nm)
         self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active, reach)
         self.course = self.course_log.course(self.heading)
         assess_encounters(
@@ -326,12 +326,12 @@ class World:
     def _events(self, was_active: np.ndarray, restarted: np.ndarray) -> StepResult:
         """Endings (collision, grounding, goal, step cap), the rewards (Eq. 18-23), the observations, and what the
         hooks make of arrivals and traffic."""
-        d_col = self.reward_cfg.d_collision_nm
+        d_col = self.d_collision_nm
         others = self.active[:, None, :] & self._not_self
         ship_nm = np.where(others, self.report.range_nm, np.inf).min(axis=-1)
         hit_ship = was_active & (ship_nm <= d_col)
         grounded = was_active & (self.land_nm <= d_col) & ~hit_ship
-        reached = was_active & (self.d_goal <= self.reward_cfg.d_goal_nm) & ~hit_ship & ~grounded
+        reached = was_active & (self.d_goal <= self.d_goal_nm) & ~hit_ship & ~grounded
         rewards = compute_rewards(
             np.minimum(ship_nm, self.land_nm),
             self.land_nm,
@@ -343,7 +343,9 @@ class World:
             self.report.compliance,
             was_active,
             self.heading_error,
-            self.reward_cfg,
+            self.cfg.rewards,
+            d_col,
+            self.d_goal_nm,
         )
         leaving = None
         if self.hooks.ts_placer is not None:

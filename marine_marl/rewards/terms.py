@@ -39,16 +39,13 @@ from marine_marl.units import NM
 
 
 class RewardConfig(BaseModel):
-    """Weights of Eq. 18-22; defaults are Table 2's."""
+    """Weights of Eq. 18-22; defaults are Table 2's. d_collision and d_goal are the scenario's
+    (``collision_distance_nm``, ``goal_distance_nm``)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     r_collision: float = Field(-2000.0, description="Collision penalty (Eq. 18).")
     r_goal: float = Field(5000.0, description="Goal reward (Eq. 18).")
-    d_collision_nm: float = Field(0.136, gt=0.0, description="Collision distance, nm (Eq. 18).")
-    d_goal_nm: float = Field(
-        0.12, gt=0.0, description="Goal distance, nm (Eq. 18); also the floor of Eq. 20's γ_h / d."
-    )
     beta: float = Field(-0.35, description="Guided reward weight β (Eq. 19), per distance unit.")
     guided_distance_unit: Literal["nm", "m"] = Field(
         "m", description="Unit of the distances in Eq. 19 (docs/model.md: in nm the term is too small to guide)."
@@ -92,8 +89,8 @@ class RewardTerms:
 def compute_rewards(
     d_obstacle_nm: np.ndarray,
     land_nm: np.ndarray,
-    d_goal_nm: np.ndarray,
-    prev_d_goal_nm: np.ndarray,
+    d_to_go_nm: np.ndarray,
+    prev_d_to_go_nm: np.ndarray,
     steps: np.ndarray,
     radar_nm: np.ndarray,
     domain_radii: np.ndarray,
@@ -101,26 +98,29 @@ def compute_rewards(
     active: np.ndarray,
     heading_error: np.ndarray,
     cfg: RewardConfig,
+    d_collision_nm: float,
+    d_goal_nm: float,
 ) -> RewardTerms:
     """All of Eq. 18-23 for every ship, (B, N) each. Distances in nm; ``land_nm`` (B, N) the land part of
     ``d_obstacle_nm``, exact up to at least ``cfg.land_clearance_nm``; ``steps`` (B, N) is m of Eq. 22; ``radar_nm``
     and ``domain_radii`` (B, N, n) are ξ_i and r_θi; ``compliance`` (B, N, N) the ``Compliance`` of each observer
-    toward each TS (``EncounterReport.compliance``); ``heading_error`` (B, N) ψ_e, rad."""
+    toward each TS (``EncounterReport.compliance``); ``heading_error`` (B, N) ψ_e, rad. ``d_collision_nm`` and
+    ``d_goal_nm`` are Eq. 18's distances (the scenario's); d_goal is also the floor of Eq. 20's γ_h / d."""
     f64 = np.float64
     beta = cfg.beta * (NM if cfg.guided_distance_unit == "m" else 1.0)  # Eq. 19 with d in the chosen unit
-    out = np.empty((6,) + np.shape(d_goal_nm))
+    out = np.empty((6,) + np.shape(d_to_go_nm))
     _reward_kernel(
         *(
             np.ascontiguousarray(a, f64)
-            for a in (d_obstacle_nm, land_nm, d_goal_nm, prev_d_goal_nm, steps, radar_nm, domain_radii)
+            for a in (d_obstacle_nm, land_nm, d_to_go_nm, prev_d_to_go_nm, steps, radar_nm, domain_radii)
         ),
         np.ascontiguousarray(compliance, np.int8),
         np.ascontiguousarray(active, np.bool_),
         np.ascontiguousarray(heading_error, f64),
         cfg.r_collision,
         cfg.r_goal,
-        cfg.d_collision_nm,
-        cfg.d_goal_nm,
+        d_collision_nm,
+        d_goal_nm,
         beta,
         cfg.course_keeping,
         cfg.gamma,
