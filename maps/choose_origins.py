@@ -1,4 +1,4 @@
-"""Choose the chart origin (lat, lon) of each Table 4-6 scenario (DESIGN.md, Modelling decision 10).
+"""Choose the chart origin (lat, lon) of each Table 4-6 scenario (docs/model.md, "Charts").
 
 Run with ``python maps/choose_origins.py`` (no arguments).  It reads the committed GeoJSON charts,
 rebuilds the navigable water with the loader's rule (start from the chart box; in increasing GSHHG

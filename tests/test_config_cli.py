@@ -77,9 +77,5 @@ def test_every_learner_and_controller_field_is_described(model):
     assert _undescribed(model, model.__name__) == []
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="nested-model fields without a description in env/config.py, env/training.py, scenario/generate.py",
-)
 def test_every_config_field_is_described():
     assert _undescribed(TrainingWatersConfig, "waters") == []

@@ -20,7 +20,7 @@ PREDICTED = {
     "overtaking": (1.796, 0, 1.500),
     "crossing stand-on": (2.462, 660, 2.446),
 }
-DT_S = 5.0  # the decision interval (DESIGN.md Modelling 8)
+DT_S = 5.0  # the decision interval (docs/model.md, "Frames, units and time")
 
 
 def entry(case, cfg):

@@ -1,4 +1,4 @@
-"""``marine-marl bench``: throughput figures (DESIGN.md, Performance)."""
+"""``marine-marl bench``: throughput figures (README, Performance)."""
 
 from __future__ import annotations
 

@@ -17,15 +17,18 @@ from marine_marl.sensing.action_area import ActionAreaConfig
 from marine_marl.sensing.encounter import EncounterConfig
 from marine_marl.sensing.radar import RadarConfig
 from marine_marl.sensing.ship_domain import DomainConfig
+from marine_marl.vessel.dynamics import MAX_SUBSTEP_S
 
 
 class EnvConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    radar: RadarConfig = Field(default_factory=RadarConfig)
-    domain: DomainConfig = Field(default_factory=DomainConfig)
-    action_area: ActionAreaConfig = Field(default_factory=ActionAreaConfig)
-    encounter: EncounterConfig = Field(default_factory=EncounterConfig)
+    radar: RadarConfig = Field(default_factory=RadarConfig, description="The radar lines (Eq. 15).")
+    domain: DomainConfig = Field(default_factory=DomainConfig, description="The ship domain (Eq. 1).")
+    action_area: ActionAreaConfig = Field(default_factory=ActionAreaConfig, description="The action area (Eq. 2).")
+    encounter: EncounterConfig = Field(
+        default_factory=EncounterConfig, description="Encounter types (Rules 13-17) and their COLREGs judgement."
+    )
     rewards: RewardConfig = Field(
         default_factory=RewardConfig, description="Eq. 18-22 weights; d_collision and d_goal come from the scenario."
     )
@@ -82,7 +85,9 @@ class EnvConfig(BaseModel):
         "it keeps more than this from land, nm.",
     )
     segment_cell_nm: float = Field(0.25, gt=0.0, description="Cell of the coastline segment grid, nm.")
-    max_substep_s: float = Field(0.25, gt=0.0, le=0.5, description="Longest physics substep, s (Modelling 8).")
+    max_substep_s: float = Field(
+        MAX_SUBSTEP_S, gt=0.0, le=0.5, description='Longest physics substep, s (docs/model.md, "Integration").'
+    )
     threads_min_envs: int = Field(
         32,
         ge=1,

@@ -40,8 +40,10 @@ class TrainingWatersConfig(BaseModel):
     n_envs: int = Field(256, ge=1, description="Environments stepped together.")
     ts_counts: tuple[int, ...] = Field((1, 2, 3, 4, 5, 6), min_length=1, description="TS counts, drawn per env.")
     goal: GoalConfig = Field(default_factory=GoalConfig, description="Scope of the new goals (§4.2).")
-    generator: GeneratorConfig = Field(default_factory=GeneratorConfig)
-    env: EnvConfig = Field(default_factory=EnvConfig)
+    generator: GeneratorConfig = Field(
+        default_factory=GeneratorConfig, description="The generated waters and ships of each environment (§4.2)."
+    )
+    env: EnvConfig = Field(default_factory=EnvConfig, description="The environment settings (an --env file's).")
     ts_arrival_s: float | None = Field(
         None,
         gt=0.0,

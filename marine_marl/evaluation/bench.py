@@ -1,7 +1,7 @@
 """Throughput benchmarks. ``BENCHMARKS`` maps a name to a function returning result rows (dicts); the environment and
 training benchmarks join it as further entries.
 
-Measured here, never asserted in a timed test (DESIGN.md, Performance).
+Measured here, never asserted in a timed test (README, Performance).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-DECISION_DT_S = 5.0  # DESIGN.md Modelling 8
+DECISION_DT_S = 5.0  # the paper's decision interval (docs/model.md, "Frames, units and time")
 DYNAMICS_TARGET_US = 10.0  # per ship per decision step, at 1,024 ships (issue 3)
 
 

@@ -119,12 +119,11 @@ def _frame(world: World, chart) -> dict:
 
 
 def episode_metrics(ep: Episode, verdict_share: float = 0.8) -> dict:
-    """Per ship: outcome, time, path length, closest approaches, time steered by the transit autopilot, time each
-    other ship spent inside this ship's domain
-    and this ship inside the other's, and per TS met: the
-    encounter (as judged when it entered the action area), when and where, and the COLREGs verdict: ``compliant``
-    when at least ``verdict_share`` of the judged steps complied (Modelling 5), ``not_judged`` when immediate
-    danger covered the whole encounter."""
+    """Per ship: outcome, time, path length, closest approaches, time steered by the transit autopilot, time each other
+    ship spent inside this ship's domain and this ship inside the other's, and per TS met: the encounter (as judged when
+    it entered the action area), when and where, and the COLREGs verdict: ``compliant`` when at least ``verdict_share``
+    of the judged steps complied (docs/model.md, "COLREGs judgement"), ``not_judged`` when immediate danger covered the
+    whole encounter."""
     dt = ep.scenario.dt_s
     out = {"scenario": ep.scenario.name, "dt_s": dt, "steps": len(ep.t) - 1, "ships": {}}
     for i, sid in enumerate(ep.ids):

@@ -1,6 +1,6 @@
 """The five reward terms (Eq. 18-22) and their sum (Eq. 23), batched (B, N): every ship gets its own.
 
-Read as follows (DESIGN.md Modelling 6; docs/model.md gives the reasons):
+Read as follows (docs/model.md, "Rewards (Eq. 18–23)", gives the reasons):
 
 - Eq. 18, ending: r_collision when the nearest obstacle (land, chart edge or ship centre) is within d_collision, else
   r_goal when the goal is within d_goal, else 0. A collision on the step the goal is reached counts as a collision.

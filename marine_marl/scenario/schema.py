@@ -1,8 +1,7 @@
 """The scenario file's schema. Keys carry their unit in their name (``speed_kn``, ``dt_s``, ``start`` in nm).
 
-Defaults are the paper's: a 5 s decision step and a 1000-step cap (DESIGN.md Modelling 8), the collision and goal
-distances of Table 2, still water (§4.1).
-"""
+Defaults are the paper's: a 5 s decision step and a 1000-step cap (docs/model.md, "Frames, units and time"), the
+collision and goal distances of Table 2, still water (§4.1)."""
 
 from __future__ import annotations
 
@@ -84,7 +83,7 @@ class Scenario(_Strict):
     open_water_half_width_nm: float = Field(
         10.0, gt=0.0, le=200.0, description="Open water only: half width of the square world, nm."
     )
-    dt_s: float = Field(5.0, gt=0.0, le=60.0, description="Decision interval, s (Modelling 8).")
+    dt_s: float = Field(5.0, gt=0.0, le=60.0, description="Decision interval, s (the paper's 5 s).")
     max_steps: int = Field(1000, ge=1, le=100_000, description="Step cap (Table 2 m_max).")
     collision_distance_nm: float = Field(0.136, gt=0.0, description="d_collision (Table 2), nm.")
     goal_distance_nm: float = Field(0.12, gt=0.0, description="d_goal (Table 2), nm.")

@@ -1,11 +1,10 @@
 """The action area (Eq. 2): r_a = D_f + 0.167 · V_relative, the range at which a TS calls for COLREGs action.
 
-The paper gives neither D_f nor units (DESIGN.md Modelling 3). Read with V_relative in m/s and r_a in nm, and
-D_f = 1 nm, Eq. 2 reproduces the paper's head-on entry (2.86 nm at 355 s against 2.94 nm at 345 s) and puts the
+The paper gives neither D_f nor units (docs/model.md, "Action area (Eq. 2)"). Read with V_relative in m/s and r_a in nm,
+and D_f = 1 nm, Eq. 2 reproduces the paper's head-on entry (2.86 nm at 355 s against 2.94 nm at 345 s) and puts the
 stand-on entry at 656 s, where the paper's OS first acts (655 s); the knots reading (0.167 h = 10 min of closing) would
 enter the head-on action area at 3.6 nm, 229 s, however small D_f. docs/model.md compares all four Table 3 encounters
-(test_sensing_action_area.py computes them). D_f bounds the domain from outside: r_a ≥ D_f > the largest domain
-radius.
+(test_sensing_action_area.py computes them). D_f bounds the domain from outside: r_a ≥ D_f > the largest domain radius.
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
 """Encounters between every ordered ship pair (B, N, N): geometry, CPA/TCPA, the COLREGs situation (Rules 13-17), the
-action area (Eq. 2), immediate danger, and a per-step judgement of the observer's behaviour (DESIGN.md Modelling 5).
+action area (Eq. 2), immediate danger, and a per-step judgement of the observer's behaviour (docs/model.md, "COLREGs
+judgement").
 
 Pair [b, i, j] is seen from ship i (the observer, "OS") looking at ship j ("TS"). Bearings are relative, clockwise from
 the observer's bow, in [-π, π): positive is starboard.

@@ -2,12 +2,12 @@
 
 Each line reads the distance (nm) to the nearest land or chart-edge segment, or to another ship of the same env, clipped
 to the radar range. Ships appear to radar as discs of radius max(R, d · sin(h · Δ)), d the range to the ship, Δ the line
-spacing (DESIGN.md Modelling 4): the physical hull (R = L/2) up close, and far off a disc that subtends a half-angle of
-h = 0.55 line spacings, so that at least one line crosses it at any range: a 7 m hull between lines 9.7° apart would
-otherwise slip between them beyond 41 m. A line through that disc reads its near edge, at most sin(h · Δ) = 9 % short
-of the centre range. The default range, 5 nm, is the paper's figure for open-sea collision-risk detection (§2.2)
-and covers every action area up to 40 kn of closing speed (r_a = 4.4 nm): every TS inside the action area is on at
-least one line.
+spacing (docs/model.md, "Radar lines"): the physical hull (R = L/2) up close, and far off a disc that subtends a
+half-angle of h = 0.55 line spacings, so that at least one line crosses it at any range: a 7 m hull between lines 9.7°
+apart would otherwise slip between them beyond 41 m. A line through that disc reads its near edge, at most sin(h · Δ) =
+9 % short of the centre range. The default range, 5 nm, is the paper's figure for open-sea collision-risk detection
+(§2.2) and covers every action area up to 40 kn of closing speed (r_a = 4.4 nm): every TS inside the action area is on
+at least one line.
 
 Hot loop: one compiled pass per step. Ships first, each tested only against the lines its disc spans; then each line
 walks the chart's segment grid from the ship outward, jumping across empty blocks, and stops at the first hit, never

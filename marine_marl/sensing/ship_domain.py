@@ -4,14 +4,13 @@ Shape: Wang's quaternion ship domain (QSD). Four radii, fore, starboard, port an
 (|x| / R_x)^(2/k) + (|y| / R_y)^(2/k) = 1, x forward and y to starboard; k = 1 gives quarter-ellipses (k = 2, a
 rhombus).
 
-Size (DESIGN.md Modelling 2). Wang's regressions of the radii on advance and tactical diameter give 1.4-47 m for the
-7 m USV, far inside d_collision (0.136 nm = 252 m), and over 0-20 kn they span a factor 33 between the smallest and the
-largest radius, while the domain must fit between d_collision and the smallest action area (D_f). So the radii here
-are ours, in ship lengths: at rest every radius sits just outside d_collision (α from 40 L aft to 42 L fore: 0.151 to
-0.159 nm) and each grows with speed as g(v) = 1 + κ (v / v_ref)^p, keeping Wang's exponents (advance ∝ v^0.3591 fore
-and aft, tactical diameter ∝ v^0.5441 on the beams), up to 0.48 nm fore at 20 kn, half of D_f. The order fore >
-starboard > port > aft holds at every speed. ``domain_extent`` gives the bounds for a check at start-up.
-"""
+Size (docs/model.md, "Ship domain (Eq. 1)"). Wang's regressions of the radii on advance and tactical diameter give
+1.4-47 m for the 7 m USV, far inside d_collision (0.136 nm = 252 m), and over 0-20 kn they span a factor 33 between the
+smallest and the largest radius, while the domain must fit between d_collision and the smallest action area (D_f). So
+the radii here are ours, in ship lengths: at rest every radius sits just outside d_collision (α from 40 L aft to 42 L
+fore: 0.151 to 0.159 nm) and each grows with speed as g(v) = 1 + κ (v / v_ref)^p, keeping Wang's exponents (advance ∝
+v^0.3591 fore and aft, tactical diameter ∝ v^0.5441 on the beams), up to 0.48 nm fore at 20 kn, half of D_f. The order
+fore > starboard > port > aft holds at every speed. ``domain_extent`` gives the bounds for a check at start-up."""
 
 from __future__ import annotations
 

@@ -51,7 +51,7 @@ from marine_marl.vessel.disturbances import (
 from marine_marl.vessel.forces import wave_force, wind_force
 from marine_marl.vessel.vessel_type import VesselType
 
-MAX_SUBSTEP_S = 0.25  # within Modelling 8's 0.5 s; keeps RK4 well inside its stability limit (docs/model.md)
+MAX_SUBSTEP_S = 0.25  # RK4 sits at its stability limit at 0.5 s (docs/model.md, "Integration")
 
 # State layout: the ODE part first, then the rudder, which the servo moves exactly (piecewise linear in time).
 S_X, S_Y, S_PSI, S_U, S_V, S_R, S_INT, S_DELTA = range(8)

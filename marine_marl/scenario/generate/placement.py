@@ -25,7 +25,7 @@ S_PER_H = 3600.0
 class GeneratorConfig(FrozenConfig):
     """Ships in generated waters. Speeds in kn, lengths in nm, angles in degrees, times in s."""
 
-    waters: WatersConfig = Field(default_factory=WatersConfig)
+    waters: WatersConfig = Field(default_factory=WatersConfig, description="The generated restricted waters (Fig. 7).")
     os_goal: GoalConfig = Field(GoalConfig(min_nm=2.0, max_nm=5.0), description="The OS's start-to-goal distance.")
     os_speed_kn: float = Field(14.0, gt=0.0, description="The OS's speed outside the action area (§3.3.2).")
     blocked_route_p: float = Field(
