@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = sorted((ROOT / "policies").glob("*.pt"))
 
 
+@pytest.mark.policy
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_shipped_policy_fits_the_layout_and_acts_in_the_box(path):
     world = World([load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml")])
@@ -31,6 +32,7 @@ def test_shipped_policy_fits_the_layout_and_acts_in_the_box(path):
     assert np.all(act[:, 1] >= 0) and np.all(act[:, 1] <= 20)
 
 
+@pytest.mark.policy
 def test_shipped_ppo_gru_crosses_the_narrow_channel():
     ep = run_episode(
         load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml"),
@@ -53,6 +55,7 @@ def _autopilot_rudder(w):
     ]
 
 
+@pytest.mark.policy
 def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area():
     head_on = load_scenario(ROOT / "scenarios/table3_head_on.yaml")
     raw = _policy_world(head_on, read_env_config(ROOT / "configs/policy_rudder.yaml"))  # the autopilot off
@@ -81,6 +84,7 @@ def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area
     assert m["ships"]["ts1"]["encounter"]["entered_action_area_s"] == steps * head_on.dt_s
 
 
+@pytest.mark.policy
 def test_the_transit_autopilot_leaves_the_policy_to_steer_round_land():
     # alone in open water but for an island 2 nm ahead, across the track to the goal: the policy steers
     sc = load_scenario(ROOT / "scenarios/table3_head_on.yaml")
@@ -117,6 +121,7 @@ def _largest_difference(src, dst, scenario_path) -> float:
     return worst
 
 
+@pytest.mark.policy
 def test_add_contacts_widens_the_network_without_changing_its_actions(tmp_path):
     src, dst = ROOT / "policies/ppo_lstm.pt", tmp_path / "checkpoint.pt"  # the paper's layout; recurrent
     scenario = ROOT / "scenarios/table3_head_on.yaml"
