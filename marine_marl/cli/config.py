@@ -9,6 +9,7 @@ from typing import Literal, get_args, get_origin
 import click
 
 from marine_marl.cli.train import ALGOS
+from marine_marl.controllers import SCRIPTED
 
 WIDTH = 100  # of the comment lines
 
@@ -44,13 +45,20 @@ def _flow(value) -> str:
     )
 
 
-def show_text(algo: str = "ppo-gru", env: bool = False) -> str:
-    """What ``config show`` prints: the training tree (``waters``, ``learner`` for ``algo``) or the EnvConfig tree."""
+def show_text(algo: str = "ppo-gru", env: bool = False, controller: str | None = None) -> str:
+    """What ``config show`` prints: the training tree (``waters``, ``learner`` for ``algo``), the EnvConfig tree, or
+    a scripted controller's settings as a scenario ship's ``controller`` mapping."""
     from marine_marl.env.config import EnvConfig
     from marine_marl.env.training import TrainingWatersConfig
     from marine_marl.learning.checkpoint import make_config
 
     keep = "Keep the settings you change; a missing one takes its default."
+    if controller is not None:
+        return _text(
+            _comment(f"The {controller} controller's settings, for a ship of a scenario file. {keep}"),
+            ["controller:", f"  name: {controller}"],
+            _controller_yaml(controller),
+        )
     if env:
         return _text(
             _comment(
@@ -73,6 +81,18 @@ def show_text(algo: str = "ppo-gru", env: bool = False) -> str:
     )
 
 
+def _controller_yaml(name: str) -> list[str]:
+    """A scripted controller's settings: its own config's fields, then each other config under its parameter."""
+    from marine_marl.controllers import settings_models
+
+    (_, own), *others = settings_models(name)
+    lines = commented_yaml(own(), 2)
+    for param, model in others:
+        lines += [*_comment((model.__doc__ or model.__name__).strip().split("\n")[0], 2), f"  {param}:"]
+        lines += commented_yaml(model(), 4)
+    return lines
+
+
 def _text(*parts: list[str]) -> str:
     return "\n".join(line for part in parts for line in part) + "\n"
 
@@ -91,6 +111,11 @@ def config():
     help="Learner whose settings fill the 'learner' section.",
 )
 @click.option("--env", "env", is_flag=True, help="Only the environment's settings (EnvConfig): an --env file.")
-def show(algo, env):
+@click.option(
+    "--controller",
+    type=click.Choice(list(SCRIPTED)),
+    help="Only a scripted controller's settings, as a scenario ship's 'controller' mapping.",
+)
+def show(algo, env, controller):
     """Print every setting with its default and description as commented YAML, a starting file for train --config."""
-    click.echo(show_text(algo, env), nl=False)
+    click.echo(show_text(algo, env, controller), nl=False)

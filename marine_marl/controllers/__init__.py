@@ -1,13 +1,18 @@
 """Controllers: what drives a ship that the caller does not drive. The registry of their names is here alone.
 
 A controller is named by a string in scenario files and on the command line: a scripted one by its name, or
-``policy:PATH`` for a trained checkpoint; ``external`` marks a ship that the caller must drive every step.
+``policy:PATH`` for a trained checkpoint; ``external`` marks a ship that the caller must drive every step. A scripted
+one takes settings (``controller: {name: dwa, horizon_s: 90, autopilot: {lambda_: 20}}`` in a scenario file): the
+fields of its own config at the top, the other configs its constructor takes by their parameter names.
 """
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Callable
 from pathlib import Path
+
+from pydantic import BaseModel, ValidationError
 
 from marine_marl.controllers.apf import Apf
 from marine_marl.controllers.base import Controller
@@ -30,24 +35,77 @@ def policy_path(spec: str, base_dir: Path | None = None) -> Path:
     return path
 
 
-def controller_problem(spec: str, base_dir: Path | None = None) -> str | None:
-    """Why ``spec`` names no usable controller, or None when it does."""
-    if spec.startswith(POLICY_PREFIX):
-        if policy_path(spec, base_dir).is_file():
+class SettingsError(ValueError):
+    """A bad controller setting: ``problem`` and ``path``, the key path within the settings."""
+
+    def __init__(self, problem: str, path: tuple = ()):
+        super().__init__(problem)
+        self.problem, self.path = problem, path
+
+
+def settings_models(name: str) -> list[tuple[str, type[BaseModel]]]:
+    """(constructor parameter, config model) of the scripted controller ``name``, its own config first: that one's
+    fields stand at the top of its settings, the others' under their parameter's name."""
+    hints = typing.get_type_hints(SCRIPTED[name].__init__)
+    return [(p, model) for p, model in hints.items() if p not in ("vessels", "return")]
+
+
+def controller_kwargs(name: str, settings: dict) -> dict[str, BaseModel]:
+    """The constructor's config arguments for ``settings``; SettingsError for an unknown key or a bad value."""
+    (own_param, own), *others = settings_models(name)
+    nested = dict(others)
+    unknown = [k for k in settings if k not in own.model_fields and k not in nested]
+    if unknown:
+        known = ", ".join([*own.model_fields, *nested])
+        raise SettingsError(f"unknown setting of {name}; known: {known}", (unknown[0],))
+    groups = {p: settings[p] for p in nested if p in settings}
+    top = {k: v for k, v in settings.items() if k not in nested}
+    if top:
+        groups[own_param] = top
+    kwargs = {}
+    for p, values in groups.items():
+        model = own if p == own_param else nested[p]
+        try:
+            kwargs[p] = model.model_validate(values)
+        except ValidationError as e:
+            err = e.errors()[0]
+            path = tuple(err["loc"]) if p == own_param else (p, *err["loc"])
+            raise SettingsError(f"{err['msg']} (got {err.get('input')!r})", path) from None
+    return kwargs
+
+
+def controller_problem(spec: str, base_dir: Path | None = None, settings: dict | None = None) -> SettingsError | None:
+    """Why ``spec`` with ``settings`` names no usable controller (its ``path`` within the settings, () for the name),
+    or None when it does."""
+    if spec.startswith(POLICY_PREFIX) or spec == EXTERNAL:
+        if settings:
+            return SettingsError(f"{spec!r} takes no settings")
+        if spec == EXTERNAL or policy_path(spec, base_dir).is_file():
             return None
-        return f"policy checkpoint not found: {spec[len(POLICY_PREFIX) :]!r}"
-    if spec not in CONTROLLER_NAMES:
-        return f"unknown controller {spec!r}; known: {', '.join(CONTROLLER_NAMES)}, or policy:PATH"
+        return SettingsError(f"policy checkpoint not found: {spec[len(POLICY_PREFIX) :]!r}")
+    if spec not in SCRIPTED:
+        return SettingsError(f"unknown controller {spec!r}; known: {', '.join(CONTROLLER_NAMES)}, or policy:PATH")
+    try:
+        controller_kwargs(spec, settings or {})
+    except SettingsError as e:
+        return e
     return None
 
 
-def make_controller(spec: str, vessels, layout_for: Callable | None = None, base_dir: Path | None = None) -> Controller:
-    """The controller named ``spec`` for ships of the given vessel types, a (B, N) array of names. A policy's
-    checkpoint must fit ``layout_for(layout_name)``, the environment's layout of the kind the checkpoint names."""
+def make_controller(
+    spec: str,
+    vessels,
+    layout_for: Callable | None = None,
+    base_dir: Path | None = None,
+    settings: dict | None = None,
+) -> Controller:
+    """The controller named ``spec`` for ships of the given vessel types, a (B, N) array of names, with the scripted
+    one's ``settings``. A policy's checkpoint must fit ``layout_for(layout_name)``, the environment's layout of the
+    kind the checkpoint names."""
     if spec.startswith(POLICY_PREFIX):
         from marine_marl.controllers.policy import PolicyController  # torch loads only when a policy drives
 
         return PolicyController(policy_path(spec, base_dir), layout_for)
     if spec not in SCRIPTED:
         raise ValueError(f"{spec!r} is not a scripted controller; scripted: {', '.join(SCRIPTED)}")
-    return SCRIPTED[spec](vessels)
+    return SCRIPTED[spec](vessels, **controller_kwargs(spec, settings or {}))

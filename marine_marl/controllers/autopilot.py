@@ -19,6 +19,8 @@ from marine_marl.vessel import load_vessel_type
 
 
 class AutopilotConfig(BaseModel):
+    """The heading autopilot: a proportional rudder on the heading error, its gain K from a steady turn."""
+
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     lambda_: float = Field(0.5, gt=0.0, le=1.0, description="Fraction of the heading error removed per step.")

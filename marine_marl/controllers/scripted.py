@@ -32,6 +32,8 @@ class Constant(Controller):
 
 
 class LosConfig(BaseModel):
+    """Line-of-sight guidance along the route's legs."""
+
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     lookahead_nm: float = Field(0.3, gt=0.0, description="Line-of-sight lookahead distance along the leg, nm.")

@@ -12,6 +12,7 @@ training waters change how episodes go through ``WorldHooks`` (``hooks``), given
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -50,6 +51,12 @@ class StepResult:
     truncated: np.ndarray  # (B, N) bool: reached the step cap this step
     ended: np.ndarray  # (B, N) bool: terminated | truncated
     reset: np.ndarray  # (B,) bool: restarted this step (autoreset); obs is the new episode's first
+
+
+def _controller_key(ship) -> str:
+    """The ships of one controller key share one controller: its name, and its settings when it has any."""
+    settings = ship.controller_settings
+    return ship.controller_name + (json.dumps(settings, sort_keys=True) if settings else "")
 
 
 class World:
@@ -115,15 +122,18 @@ class World:
         self.is_own[np.arange(B), self.own] = True
 
         # controllers, one per name, each driving the ships that name it
-        controller_of = np.array([[s.controller for s in row] for row in ships])
+        controller_of = np.array([[_controller_key(s) for s in row] for row in ships])
         self.external = self.real & (controller_of == EXTERNAL)
         self.controllers = []
         self.learned = np.zeros((B, N), bool)  # ships driven by a trained policy
         self._view_contacts = cfg.contacts  # a policy trained with the radar contacts sees them too
-        for name in np.unique(controller_of[self.real & ~self.external]):
-            mask = self.real & (controller_of == name)
-            base_dir = self.scenarios[int(np.argwhere(mask)[0][0])].base_dir
-            controller = make_controller(name, self.vessels, lambda n: self.layout(has_contacts(n)), base_dir)
+        for key in np.unique(controller_of[self.real & ~self.external]):
+            mask = self.real & (controller_of == key)
+            b, i = np.argwhere(mask)[0]
+            ship, base_dir = ships[b][i], self.scenarios[b].base_dir
+            controller = make_controller(
+                ship.controller_name, self.vessels, self._layout_for, base_dir, ship.controller_settings
+            )
             self.controllers.append((controller, mask))
             if controller.learned:
                 self.learned |= mask
@@ -422,6 +432,10 @@ class World:
         contacts = self._contacts(contacts)
         r, v = float(self.max_rudder_deg.min()), float(self.max_speed_kn.min())
         return observation.layout_of(self.n_lines, self.observation_bounds(contacts), (-r, 0.0), (r, v), contacts)
+
+    def _layout_for(self, name: str) -> Layout:
+        """The layout of the kind (radar contacts or not) that the layout id ``name`` names."""
+        return self.layout(has_contacts(name))
 
     def view(self) -> ShipView:
         return ShipView(

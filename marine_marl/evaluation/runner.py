@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from marine_marl.controllers import controller_problem
+from marine_marl.controllers import EXTERNAL, controller_problem
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.world import Outcome, World
 from marine_marl.errors import InputError
@@ -51,7 +51,7 @@ def with_controllers(scenario: Scenario, agents: dict[str, str]) -> Scenario:
         if spec is not None:
             problem = controller_problem(spec)
             if problem:
-                raise InputError(problem, key=f"--agent {ship.id}")
+                raise InputError(problem.problem, key=f"--agent {ship.id}")
             ship = ship.model_copy(update={"controller": spec})
         ships.append(ship)
     unknown = set(agents) - set(ids)
@@ -69,7 +69,7 @@ def run_episode(
 ) -> Episode:
     """Run ``scenario`` to its end (every ship ended, or the step cap). ``progress`` is called with each step."""
     scenario = with_controllers(scenario, agents or {})
-    if any(s.controller == "external" for s in scenario.ships):
+    if any(s.controller_name == EXTERNAL for s in scenario.ships):
         raise InputError("the runner drives every ship; give 'external' ships a controller with --agent ID=NAME")
     world = World([scenario], config)
     world.reset(seed)

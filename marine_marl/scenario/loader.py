@@ -127,9 +127,9 @@ def _check_semantics(sc: Scenario, file: str, index: dict) -> list[InputError]:
                 err(
                     f"{ship.speed_kn} kn is above the {vt.name} maximum of {vt.max_speed_kn} kn", "ships", i, "speed_kn"
                 )
-        problem = controller_problem(ship.controller, sc._base_dir)
+        problem = controller_problem(ship.controller_name, sc.base_dir, ship.controller_settings)
         if problem:
-            err(problem, "ships", i, "controller")
+            err(problem.problem, "ships", i, "controller", *problem.path)
 
     try:
         chart = sc.chart()

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
 from marine_marl.geo.chart import Chart
 from marine_marl.vessel.disturbances import Disturbances
@@ -47,9 +47,28 @@ class Ship(_Strict):
         None, description="Initial heading, compass deg. Default: toward the route's first point."
     )
     speed_kn: float = Field(ge=0.0, description="Initial and commanded speed, kn.")
-    controller: str = Field(
-        "constant", description="constant, waypoints, colregs, dwa, apf, vo, external, or policy:PATH."
+    controller: str | dict[str, Any] = Field(
+        "constant",
+        description="constant, waypoints, colregs, dwa, apf, vo, external, or policy:PATH; a scripted one with "
+        "settings as a mapping, e.g. {name: dwa, horizon_s: 90, autopilot: {lambda_: 20}} (marine-marl scenario "
+        "controllers lists them).",
     )
+
+    @property
+    def controller_name(self) -> str:
+        return self.controller if isinstance(self.controller, str) else self.controller["name"]
+
+    @property
+    def controller_settings(self) -> dict[str, Any]:
+        """The scripted controller's settings (``controller: {name: ..., ...}``), {} when named alone."""
+        return {} if isinstance(self.controller, str) else {k: v for k, v in self.controller.items() if k != "name"}
+
+    @field_validator("controller")
+    @classmethod
+    def _controller_has_a_name(cls, v):
+        if isinstance(v, dict) and not isinstance(v.get("name"), str):
+            raise ValueError("a controller with settings is a mapping with a name, e.g. {name: dwa, horizon_s: 90}")
+        return v
 
     @model_validator(mode="after")
     def _normalise_route(self):

@@ -88,7 +88,7 @@ class GeneratorConfig(FrozenConfig):
     @field_validator("ts_controllers")
     @classmethod
     def _known_controllers(cls, v):
-        problems = [p for p in map(controller_problem, v) if p]
+        problems = [p.problem for p in map(controller_problem, v) if p]
         if problems or not v or min(v.values()) < 0 or sum(v.values()) <= 0:
             raise ValueError("; ".join(problems) or "ts_controllers: give positive weights")
         return v
