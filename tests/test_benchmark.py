@@ -14,13 +14,13 @@ SET = [SCENARIOS / f"table3_{n}.yaml" for n in ("head_on", "crossing_give_way", 
 
 def test_table_counts_what_it_ran(tmp_path):
     records = bm.run_benchmark(SET, ["apf", "dwa"], tmp_path, workers=1)
-    assert len(records) == 6 and {r["algo"] for r in records} == {"apf", "dwa"}
+    assert len(records) == 6
+    assert {r["algo"] for r in records} == {"apf", "dwa"}
     table = bm.summarise(records)
     for algo in ("apf", "dwa"):
         row = table[algo][1]
-        assert row["episodes"] == 3 and row["successes"] == sum(
-            r["outcome"] == "goal" for r in records if r["algo"] == algo
-        )
+        assert row["episodes"] == 3
+        assert row["successes"] == sum(r["outcome"] == "goal" for r in records if r["algo"] == algo)
     md = bm.table7_markdown(table)
     assert md.splitlines()[0] == "| TS number | APF | DWA |"
     assert md.splitlines()[2].startswith(f"| 1 | {table['apf'][1]['successes']}/")
@@ -30,7 +30,8 @@ def test_resume_skips_finished_jobs(tmp_path, monkeypatch):
     bm.run_benchmark(SET[:1], ["apf"], tmp_path, workers=1)
     monkeypatch.setattr(bm, "ProcessPoolExecutor", None)  # any rerun of a job would need the pool
     again = bm.run_benchmark(SET[:1], ["apf"], tmp_path, workers=1)
-    assert len(again) == 1 and again[0]["algo"] == "apf"
+    assert len(again) == 1
+    assert again[0]["algo"] == "apf"
 
 
 def test_a_resumed_run_keeps_the_order_of_the_algorithms(tmp_path):
@@ -52,7 +53,8 @@ def test_benchmark_command_writes_table_and_figure(tmp_path):
     assert res.exit_code == 0, res.output
     assert "| TS number | APF |" in (out / "table7.md").read_text()
     assert json.loads((out / "table7.json").read_text())["apf"]["1"]["episodes"] == 2
-    assert (out / "fig13.png").read_bytes()[:4] == b"\x89PNG" and (out / "table7.csv").is_file()
+    assert (out / "fig13.png").read_bytes()[:4] == b"\x89PNG"
+    assert (out / "table7.csv").is_file()
 
 
 def test_a_results_folder_keeps_one_environment_config(tmp_path):
@@ -64,6 +66,7 @@ def test_a_results_folder_keeps_one_environment_config(tmp_path):
     try:
         bm.run_benchmark(SET[:1], ["dwa"], tmp_path, workers=1)  # the defaults: another config
     except InputError as e:
-        assert e.file == str(tmp_path / "env.json") and "another environment config" in e.problem
+        assert e.file == str(tmp_path / "env.json")
+        assert "another environment config" in e.problem
     else:
         raise AssertionError("episodes of two configs mixed in one folder")

@@ -60,32 +60,41 @@ def test_every_scenario_validates_and_refers_to_its_chart(index, scenarios):
         assert sc.map_path.resolve() == (MAPS / f"{name}.geojson").resolve()
         assert (sc.origin.lat, sc.origin.lon) == (by_name[name]["origin"]["lat"], by_name[name]["origin"]["lon"])
         assert [s.id for s in sc.ships] == ["os", *(f"ts{k}" for k in range(1, n_ts + 1))]
-        assert sc.own_ship.controller == "colregs" and {s.controller for s in sc.ships[1:]} == {"constant"}
+        assert sc.own_ship.controller == "colregs"
+        assert {s.controller for s in sc.ships[1:]} == {"constant"}
         assert not (sc.disturbances.wind.enabled or sc.disturbances.waves.enabled)
 
 
 def test_charts_are_real_gshhg_windows(index):
     for w in index:
         doc = json.loads((MAPS / f"{w['name']}.geojson").read_text())
-        assert doc["type"] == "FeatureCollection" and doc["name"] == w["name"] and doc["bbox"] == w["bbox"]
+        assert doc["type"] == "FeatureCollection"
+        assert doc["name"] == w["name"]
+        assert doc["bbox"] == w["bbox"]
         lon0, lat0, lon1, lat1 = doc["bbox"]
         assert (lat0 + lat1) / 2 == pytest.approx(w["origin"]["lat"], abs=1e-5)
         assert (lon0 + lon1) / 2 == pytest.approx(w["origin"]["lon"], abs=1e-5)
         side_ns = (lat1 - lat0) * 60.0
         side_ew = (lon1 - lon0) * 60.0 * math.cos(math.radians(w["origin"]["lat"]))
-        assert side_ns == pytest.approx(8.0, abs=1e-3) and side_ew == pytest.approx(8.0, abs=0.01)
+        assert side_ns == pytest.approx(8.0, abs=1e-3)
+        assert side_ew == pytest.approx(8.0, abs=0.01)
         vertices = 0
         for f in doc["features"]:
             props = f["properties"]
-            assert props["source"].startswith("GSHHG ") and "full resolution" in props["source"]
-            assert props["source"] == w["source"] and props["licence"] == "LGPL-3.0-or-later"
-            assert props["level"] in (1, 2, 3, 4) and props["kind"] == ("land" if props["level"] % 2 else "water")
+            assert props["source"].startswith("GSHHG ")
+            assert "full resolution" in props["source"]
+            assert props["source"] == w["source"]
+            assert props["licence"] == "LGPL-3.0-or-later"
+            assert props["level"] in (1, 2, 3, 4)
+            assert props["kind"] == ("land" if props["level"] % 2 else "water")
             assert isinstance(props["gshhg_id"], int)
             geom = shapely.geometry.shape(f["geometry"])
-            assert geom.is_valid and not geom.is_empty
+            assert geom.is_valid
+            assert not geom.is_empty
             assert shapely.box(*doc["bbox"]).buffer(1e-6).covers(geom)
             vertices += int(shapely.get_num_coordinates(geom))
-        assert vertices >= 100 and vertices == w["vertices"]
+        assert vertices >= 100
+        assert vertices == w["vertices"]
         assert (MAPS / f"{w['name']}.geojson").stat().st_size <= 300_000
 
 
@@ -105,7 +114,8 @@ def test_restricted_water_with_real_shoreline(index, scenarios):
         chart = scenarios[(w["name"], 2)].chart()
         water = chart.water.area / chart.box.area
         assert 0.25 <= water <= 0.85, w["name"]
-        assert chart.land.area > 0.0 and chart.source is not None
+        assert chart.land.area > 0.0
+        assert chart.source is not None
 
 
 @pytest.mark.parametrize("k", SAMPLE)
@@ -116,11 +126,13 @@ def test_sampled_scenarios_place_ships_as_the_paper(index, scenarios, k):
         chart, own = sc.chart(), sc.own_ship
         for ship in sc.ships:
             for p in (ship.start, ship.goal):
-                assert chart.is_water(*p) and chart.distance_to_land(*p) > CLEARANCE_NM, (sc.name, ship.id)
+                assert chart.is_water(*p), (sc.name, ship.id)
+                assert chart.distance_to_land(*p) > CLEARANCE_NM, (sc.name, ship.id)
         route = water_route(chart, own.start, own.goal)
         assert route is not None, sc.name  # the goal is reachable, 0.2 nm clear of land
         line = shapely.LineString(route)
-        assert chart.water.covers(line) and line.distance(chart.water.boundary) > D_COL
+        assert chart.water.covers(line)
+        assert line.distance(chart.water.boundary) > D_COL
         assert line.distance(chart.land) <= 1.0, sc.name  # real shoreline near the route
         starts = np.array([s.start for s in sc.ships])
         for ts in sc.ships[1:]:
@@ -135,7 +147,8 @@ def test_sampled_scenarios_place_ships_as_the_paper(index, scenarios, k):
 def test_one_os_task_per_water_with_growing_traffic(index, scenarios):
     for w in index:
         ships = [scenarios[(w["name"], n)].ships for n in TS_COUNTS]
-        assert ships[1][:3] == ships[0] and ships[2][:5] == ships[1], w["name"]
+        assert ships[1][:3] == ships[0], w["name"]
+        assert ships[2][:5] == ships[1], w["name"]
 
 
 def test_ships_come_from_the_benchmark_seed_space(index, scenarios):
@@ -148,7 +161,8 @@ def test_ships_come_from_the_benchmark_seed_space(index, scenarios):
 
 def test_training_windows_share_no_coast_with_the_benchmark(index):
     training = json.loads((ROOT / "maps" / "training" / "index.json").read_text())
-    assert training["purpose"] == "train" and len(training["waters"]) == 100
+    assert training["purpose"] == "train"
+    assert len(training["waters"]) == 100
     assert sorted(p.stem for p in (ROOT / "maps" / "training").glob("*.geojson")) == sorted(
         w["name"] for w in training["waters"]
     )
@@ -157,4 +171,5 @@ def test_training_windows_share_no_coast_with_the_benchmark(index):
         centre = (w["origin"]["lat"], w["origin"]["lon"])
         assert min(_km(centre, c) for c in bench) >= MIN_SEPARATION_KM, w["name"]
         assert not any(shapely.box(*w["bbox"]).intersects(shapely.box(*b)) for b in VERIFICATION.values())
-        assert w["scenarios"] == [] and w["name"].startswith("t")
+        assert w["scenarios"] == []
+        assert w["name"].startswith("t")

@@ -71,7 +71,8 @@ def test_show_json_reproduces_the_table(name):
         assert ships[sid]["role"] == ("own" if sid == "os" else "target")
     if name in TABLE3_TS_HEADING:
         assert ships["ts1"]["heading_deg"] == TABLE3_TS_HEADING[name]
-    assert doc["disturbances"]["wind"]["enabled"] and doc["disturbances"]["waves"]["enabled"]
+    assert doc["disturbances"]["wind"]["enabled"]
+    assert doc["disturbances"]["waves"]["enabled"]
     assert (doc["dt_s"], doc["max_steps"]) == (5.0, 1000)
 
 
@@ -86,14 +87,18 @@ def test_validate_reports_and_exits_1(tmp_path):
     bad.write_text((SCENARIOS / "table3_head_on.yaml").read_text().replace("speed_kn: 7.71", "speed_kn: 70"))
     res = run("scenario", "validate", SCENARIOS / "table3_head_on.yaml", bad)
     assert res.exit_code == 1
-    assert f"{bad}:" in res.output and "ships[1].speed_kn" in res.output and "maximum" in res.output
+    assert f"{bad}:" in res.output
+    assert "ships[1].speed_kn" in res.output
+    assert "maximum" in res.output
 
 
 def test_show_bad_file_is_a_message_not_a_traceback(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: [unclosed\n")
     res = run("scenario", "show", bad)
-    assert res.exit_code == 1 and "invalid YAML" in res.output and "Traceback" not in res.output
+    assert res.exit_code == 1
+    assert "invalid YAML" in res.output
+    assert "Traceback" not in res.output
 
 
 def test_plot_writes_png(tmp_path):

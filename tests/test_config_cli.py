@@ -59,7 +59,8 @@ def test_show_env_is_an_env_file(tmp_path):
     path.write_text(text)
     assert set(yaml.safe_load(text)) == set(EnvConfig.model_fields)
     assert read_env_config(path).model_dump() == EnvConfig().model_dump()
-    assert "# Unit of V_relative in Eq. 2. One of: m/s, kn." in text and "free_speed_kn: 14.0" in text
+    assert "# Unit of V_relative in Eq. 2. One of: m/s, kn." in text
+    assert "free_speed_kn: 14.0" in text
 
 
 def _undescribed(model: type[BaseModel], path: str) -> list[str]:

@@ -64,10 +64,13 @@ def test_waters_are_one_restricted_body(scenarios):
     cfg = WatersConfig()
     for sc in scenarios:
         chart = sc.chart()
-        assert chart.water.geom_type == "Polygon" and chart.water.is_valid  # one connected body
+        assert chart.water.geom_type == "Polygon"  # one connected body
+        assert chart.water.is_valid
         land = 1.0 - chart.water.area / chart.box.area
         assert cfg.land_fraction[0] <= land <= cfg.land_fraction[1]
-        assert sc.map is None and chart.source is None and chart.name.startswith("generated_")
+        assert sc.map is None
+        assert chart.source is None
+        assert chart.name.startswith("generated_")
 
 
 def test_mixes_shores_islands_and_channels():
@@ -81,7 +84,8 @@ def test_starts_and_goals_in_water_with_clearance(scenarios):
         chart = sc.chart()
         for ship in sc.ships:
             for p in (ship.start, ship.goal):
-                assert chart.is_water(*p) and chart.distance_to_land(*p) > 0.25, (sc.name, ship.id)
+                assert chart.is_water(*p), (sc.name, ship.id)
+                assert chart.distance_to_land(*p) > 0.25, (sc.name, ship.id)
 
 
 def test_os_goal_in_range_and_reachable(scenarios):
@@ -92,7 +96,8 @@ def test_os_goal_in_range_and_reachable(scenarios):
         assert (os.id, os.role, os.controller, os.speed_kn) == ("os", "own", "external", 14.0)
         assert lo <= math.dist(os.start, os.goal) <= hi
         route = shapely.LineString(os_route(sc))  # a route exists, in water, clear of grounding
-        assert chart.water.covers(route) and route.distance(chart.water.boundary) > D_COL
+        assert chart.water.covers(route)
+        assert route.distance(chart.water.boundary) > D_COL
         assert math.isclose(
             os.heading_deg, math.degrees(math.atan2(*np.subtract(route.coords[1], os.start))) % 360, abs_tol=0.01
         )  # sails off along the route's first leg
@@ -104,7 +109,9 @@ def test_ts_routes_clear_and_meet_the_os_route(scenarios):
     for sc in scenarios:
         chart, route = sc.chart(), shapely.LineString(os_route(sc))
         for ts in sc.ships[1:]:
-            assert ts.role == "target" and ts.controller == "constant" and 2.0 <= ts.speed_kn <= 10.0
+            assert ts.role == "target"
+            assert ts.controller == "constant"
+            assert 2.0 <= ts.speed_kn <= 10.0
             assert chart.segment_clearance(ts.start, ts.goal) > 0.25
             assert shapely.LineString([ts.start, ts.goal]).distance(route) < 1.0
         assert [s.id for s in sc.ships] == ["os", *(f"ts{k}" for k in range(1, 7))]
@@ -120,7 +127,8 @@ def test_ships_start_apart_and_stay_apart_at_first(scenarios):
         pos = p0[None] + t[:, None, None] * v[None]  # (T, N, 2), straight at start speeds
         gap = np.linalg.norm(pos[:, :, None] - pos[:, None], axis=-1)
         gap[:, np.eye(len(p0), dtype=bool)] = np.inf
-        assert gap[0].min() > 3 * D_COL and gap.min() > 3 * D_COL - 1e-3, sc.name
+        assert gap[0].min() > 3 * D_COL, sc.name
+        assert gap.min() > 3 * D_COL - 1e-3, sc.name
 
 
 # course difference TS - OS (deg, in -180..180) that each encounter allows
@@ -156,7 +164,8 @@ def test_controller_mix_and_weather_switch():
     ships = [s for seed in range(4) for s in generate_scenario(seed, 4, "train", cfg).ships[1:]]
     assert {s.controller for s in ships} == {"constant", "colregs"}
     sc = generate_scenario(0, 2, "train", cfg)
-    assert sc.disturbances.wind.enabled and sc.disturbances.waves.enabled
+    assert sc.disturbances.wind.enabled
+    assert sc.disturbances.waves.enabled
     assert not generate_scenario(0, 2).disturbances.wind.enabled  # training is in still water (§4.1)
     with pytest.raises(ValidationError):
         GeneratorConfig(ts_controllers={"nonsense": 1.0})
@@ -203,10 +212,12 @@ def test_written_scenario_reloads_and_validates(tmp_path):
     sc = generate_scenario(4, 4, "eval", GeneratorConfig(weather=True))
     path = write_scenario(sc, tmp_path / "gen.yaml")
     doc = json.loads(path.with_suffix(".geojson").read_text())
-    assert doc["type"] == "FeatureCollection" and {f["properties"]["level"] for f in doc["features"]} == {1}
+    assert doc["type"] == "FeatureCollection"
+    assert {f["properties"]["level"] for f in doc["features"]} == {1}
     back = load_scenario(path)  # the loader's checks: water, clearance, separation, controllers
     assert [s.model_dump() for s in back.ships] == [s.model_dump() for s in sc.ships]
-    assert back.disturbances == sc.disturbances and back.map == "gen.geojson"
+    assert back.disturbances == sc.disturbances
+    assert back.map == "gen.geojson"
     assert back.chart().water.symmetric_difference(sc.chart().water).area < 1e-3  # nm²: the same waters
     result = CliRunner().invoke(main, ["scenario", "validate", str(path)])
     assert result.exit_code == 0, result.output
@@ -224,7 +235,8 @@ def test_generated_waters_are_not_the_verification_charts(scenarios):
 def test_eval_set_shares_waters_across_ts_counts():
     bench = eval_set(2, ts_counts=(2, 4))
     assert [len(s.ships) - 1 for s in bench] == [2, 4, 2, 4]
-    assert bench[0].chart() is bench[1].chart() and bench[0].chart() is not bench[2].chart()
+    assert bench[0].chart() is bench[1].chart()
+    assert bench[0].chart() is not bench[2].chart()
     assert all(s.name.startswith("gen_eval_") for s in bench)
     assert bench[0].own_ship == bench[1].own_ship  # same OS placement; the TSs are what grows
 
@@ -258,9 +270,12 @@ def test_meet_again_puts_a_ts_on_a_collision_course_with_the_os(scenarios):
         if track is None:
             continue
         start, goal, speed = track
-        assert chart.segment_clearance(start, goal) > cfg.ts_route_clearance_nm and 2.0 <= speed <= 10.0
+        assert chart.segment_clearance(start, goal) > cfg.ts_route_clearance_nm
+        assert 2.0 <= speed <= 10.0
         t, miss = _straight_cpa(pos, os_vel, start, goal, speed)
-        assert t > 0 and miss < 1e-3 and 14.0 * t <= ahead + 1e-9  # they meet within the line ahead
+        assert t > 0
+        assert miss < 1e-3
+        assert 14.0 * t <= ahead + 1e-9  # they meet within the line ahead
         met += 1
     assert met >= 15, met
 
@@ -286,7 +301,9 @@ def test_training_waters_place_traffic_on_the_own_ships_present_course():
             own = w.own[b]
             os_vel = 14.0 * np.array([math.sin(w.heading[b, own]), math.cos(w.heading[b, own])])
             t, miss = _straight_cpa(w.pos[b, own], os_vel, *track)
-            assert t > 0 and miss < 1e-3 and 14.0 * t <= w.d_goal[b, own]
+            assert t > 0
+            assert miss < 1e-3
+            assert 14.0 * t <= w.d_goal[b, own]
             met += 1
     assert met >= 2, met
 
@@ -305,11 +322,13 @@ def test_training_waters_can_start_each_episode_from_a_new_placement():
     assert (np.hypot(*(p0 - p1).transpose(2, 0, 1)) > 0.1).all()  # every ship somewhere else
     for b in range(w.n_envs):
         chart = w.charts[w.chart_id[b]]  # the env's own waters, kept
-        assert w.chart_id[b] == b and (chart.distance_to_land(p0[b, :, 0], p0[b, :, 1]) > 0).all()
+        assert w.chart_id[b] == b
+        assert (chart.distance_to_land(p0[b, :, 0], p0[b, :, 1]) > 0).all()
     starts(env, 0)
     w.needs_reset[1] = True  # env 1's episode ended: the next step restarts it, with new ships
     env.step(np.zeros((3, 2), np.float32))
-    assert (np.hypot(*(w.pos[1] - p0[1]).T) > 0.1).all() and np.array_equal(w.goal[1], w.scenario_goal[1])
+    assert (np.hypot(*(w.pos[1] - p0[1]).T) > 0.1).all()
+    assert np.array_equal(w.goal[1], w.scenario_goal[1])
     assert not np.array_equal(w.goal[1], g0[1])
 
 
@@ -319,7 +338,8 @@ def test_training_waters_can_be_windows_of_real_shoreline(tmp_path):
     windows = {w["name"] for w in json.loads((folder / "index.json").read_text())["waters"]}
     for sc in env.world.scenarios:
         chart = sc.chart()
-        assert chart.name in windows and Path(chart.source).parent == folder  # a window of real shoreline
+        assert chart.name in windows
+        assert Path(chart.source).parent == folder  # a window of real shoreline
         assert [s.id for s in sc.ships] == ["os", "ts1", "ts2", "ts3"]
         starts = np.array([s.start for s in sc.ships])
         assert (chart.distance_to_land(starts[:, 0], starts[:, 1]) > 0.25).all()
@@ -327,7 +347,8 @@ def test_training_waters_can_be_windows_of_real_shoreline(tmp_path):
     assert all(sc.name.startswith("gen_train_") for sc in generated.world.scenarios)
     with pytest.raises(InputError) as e:
         training_env(TrainingWatersConfig(n_envs=2, chart_share=0.5, chart_waters=str(tmp_path)), seed=0)
-    assert str(tmp_path / "index.json") in str(e.value) and "waters.chart_waters" in str(e.value)
+    assert str(tmp_path / "index.json") in str(e.value)
+    assert "waters.chart_waters" in str(e.value)
 
 
 def test_training_waters_can_be_open_water():
@@ -337,7 +358,8 @@ def test_training_waters_can_be_open_water():
     open_envs = [b for b in range(w.n_envs) if w.charts[w.chart_id[b]].name == "open_water"]
     assert 0 < len(open_envs) < w.n_envs  # about half, drawn per env
     chart = w.charts[w.chart_id[open_envs[0]]]
-    assert chart.land.is_empty and chart.box.area == pytest.approx(8.0 * 8.0)  # the generator's box, no land
+    assert chart.land.is_empty
+    assert chart.box.area == pytest.approx(8.0 * 8.0)  # the generator's box, no land
     assert len({w.chart_id[b] for b in open_envs}) == 1  # one chart shared
     closed = [b for b in range(w.n_envs) if b not in open_envs]
     assert np.array_equal(w.start[closed], plain.start[closed])  # the other envs keep their waters and ships

@@ -156,5 +156,6 @@ def test_missing_map_file(tmp_path):
 
 def test_segment_grid_is_built_once_per_cell_size(island_chart):
     g = island_chart.segment_grid(0.5)
-    assert island_chart.segment_grid(0.5) is g and island_chart.segment_grid(1.0) is not g
+    assert island_chart.segment_grid(0.5) is g
+    assert island_chart.segment_grid(1.0) is not g
     assert np.array_equal(g.segments, island_chart.segments)

@@ -22,7 +22,8 @@ def test_training_waters_can_be_evaluated_for_comparison():
     res = CliRunner().invoke(
         main, ["evaluate", "--agent", "os=constant", "--waters", "1", "--ts", "2", "--purpose", "train"]
     )
-    assert res.exit_code == 0 and res.output.startswith("2 TSs: success "), res.output
+    assert res.exit_code == 0, res.output
+    assert res.output.startswith("2 TSs: success "), res.output
 
 
 def test_evaluate_command():
@@ -30,7 +31,8 @@ def test_evaluate_command():
     assert res.exit_code == 0, res.output
     assert res.output.startswith("2 TSs: success ")
     bad = CliRunner().invoke(main, ["evaluate", "--agent", "ts1=colregs", "--waters", "2"])
-    assert bad.exit_code == 1 and "own ship" in bad.output
+    assert bad.exit_code == 1
+    assert "own ship" in bad.output
 
 
 def test_closest_approach_counts_only_ships_still_sailing():
@@ -44,4 +46,5 @@ ships:
   - {id: ts1, role: target, start: [0, 1.0], goal: [0, 1.3], speed_kn: 6, controller: constant}
 """)
     rec = run_batch([sc], "constant")[0]
-    assert rec["outcome"] == "goal" and rec["min_cpa_nm"] > 0.136
+    assert rec["outcome"] == "goal"
+    assert rec["min_cpa_nm"] > 0.136

@@ -59,7 +59,9 @@ def test_save_load_gives_identical_actions(tmp_path, algo):
                 p.reset(np.array([True, False, True, False]))
         a, b = live.act(obs), loaded.act(obs)
         np.testing.assert_array_equal(a, b)
-        assert a.shape == (4, 2) and a.dtype == np.float32 and np.all(np.abs(a) <= 2.0)
+        assert a.shape == (4, 2)
+        assert a.dtype == np.float32
+        assert np.all(np.abs(a) <= 2.0)
         obs = env.step(a)[0]
 
 
@@ -86,7 +88,8 @@ def test_mismatched_checkpoint_is_a_clear_error(tmp_path):
     path = _save(tmp_path, "ppo-mlp", _trained("ppo-mlp", env), env)
     with pytest.raises(InputError) as e:
         Policy.load(path, expect=Layout.of(PointGoalVecEnv(2, pad=2)))
-    assert e.value.file == str(path) and e.value.key == "layout.obs_dim"
+    assert e.value.file == str(path)
+    assert e.value.key == "layout.obs_dim"
     assert e.value.problem == (
         "checkpoint expects 4 observations (layout 'point_goal.v1+0'), the environment gives 6 "
         "(layout 'point_goal.v1+2')"
@@ -113,8 +116,10 @@ def test_weights_that_do_not_fit_the_network_are_a_clear_error(tmp_path):
     )
     with pytest.raises(InputError) as e:
         Policy.load(path, expect=layout)
-    assert e.value.file == str(path) and e.value.key == "weights"
-    assert "do not fit the network" in e.value.problem and "torso.core.weight_ih" in e.value.problem
+    assert e.value.file == str(path)
+    assert e.value.key == "weights"
+    assert "do not fit the network" in e.value.problem
+    assert "torso.core.weight_ih" in e.value.problem
 
 
 def test_other_observation_bounds_load_and_keep_the_trained_normaliser(tmp_path):
@@ -157,4 +162,6 @@ def test_a_config_setting_this_version_does_not_know_is_a_clear_error(tmp_path):
     )
     with pytest.raises(InputError) as e:
         Policy.load(path, expect=Layout.of(env))
-    assert e.value.file == str(path) and e.value.key == "config.burn_in" and "another version" in e.value.problem
+    assert e.value.file == str(path)
+    assert e.value.key == "config.burn_in"
+    assert "another version" in e.value.problem

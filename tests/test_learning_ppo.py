@@ -42,18 +42,26 @@ def test_gae_by_hand_with_a_termination_and_a_truncation():
 def test_toy_env_next_step_autoreset():
     env = PointGoalVecEnv(2, max_steps=3)
     obs0 = env.reset(0)
-    assert obs0.shape == (2, 4) and obs0.dtype == np.float32
+    assert obs0.shape == (2, 4)
+    assert obs0.dtype == np.float32
     zero = np.zeros((2, 2))
     for _ in range(2):
         _, _, term, trunc, restarted, info = env.step(zero)
-        assert not (term | trunc | restarted).any() and np.isnan(info["episode_return"]).all()
+        assert not (term | trunc | restarted).any()
+        assert np.isnan(info["episode_return"]).all()
     obs, reward, term, trunc, restarted, info = env.step(zero)
-    assert trunc.all() and not term.any() and not restarted.any()
+    assert trunc.all()
+    assert not term.any()
+    assert not restarted.any()
     np.testing.assert_array_equal(obs, obs0)  # terminal observation: the still ships, where they started
-    assert (info["success"] == 0).all() and (info["episode_length"] == 3).all()
+    assert (info["success"] == 0).all()
+    assert (info["episode_length"] == 3).all()
     obs, reward, term, trunc, restarted, info = env.step(np.full((2, 2), 2.0))  # ignored
-    assert restarted.all() and not (term | trunc).any() and (reward == 0).all()
-    assert not np.allclose(obs, obs0) and np.isnan(info["episode_return"]).all()
+    assert restarted.all()
+    assert not (term | trunc).any()
+    assert (reward == 0).all()
+    assert not np.allclose(obs, obs0)
+    assert np.isnan(info["episode_return"]).all()
     assert np.all(np.abs(obs[:, 2:]) <= 0.8)  # a new start, the action was not applied
 
 
@@ -78,9 +86,11 @@ def test_radar_lengths_also_enter_on_the_near_field_scale():
     torch.testing.assert_close(out, torch.tensor(expect, dtype=torch.float32))
     # 0.1 nm apart near the hull: 0.04 apart linearly, 0.25 apart on the near-field scale
     near = norm(torch.tensor([[0.15, 0.25, 0.0]]))[0]
-    assert near[1] - near[0] == pytest.approx(0.04) and near[3] - near[4] > 0.25
+    assert near[1] - near[0] == pytest.approx(0.04)
+    assert near[3] - near[4] > 0.25
     # radar_dims reads the environment's layout; other layouts have no radar
-    assert radar_dims("marine_marl.obs.v1:37") == 37 and radar_dims("point_goal.v1+5") == 0
+    assert radar_dims("marine_marl.obs.v1:37") == 37
+    assert radar_dims("point_goal.v1+5") == 0
     assert ObsNorm(np.zeros(2), np.ones(2), n_near=2, near_nm=None).out_dim == 2
 
 
@@ -101,7 +111,8 @@ def test_replay_reproduces_rollout_logprobs(torso, learnt):
     ro = ppo.collect()
     if torso != "mlp":
         assert ro.init_state.abs().sum() > 0
-    assert ro.starts[1:].any() and not ro.valid.all()
+    assert ro.starts[1:].any()
+    assert not ro.valid.all()
     for group in ([0, 3], [5, 1, 2], [4]):  # minibatches are subsets of environments, in any order
         logp, value, _ = ppo.evaluate(ro, torch.tensor(group))
         torch.testing.assert_close(logp, ro.logprobs[:, group], rtol=0, atol=1e-6)
@@ -148,12 +159,15 @@ def test_state_resets_at_episode_starts_in_replay(torso, learnt):
 @pytest.mark.parametrize("torso", ["gru", "lstm"])
 def test_the_initial_state_is_zero_unless_learnt_and_then_it_learns(torso):
     fixed, learnt = _ppo(torso), _ppo(torso, learn_initial_state=True)
-    assert "initial" not in fixed.net.state_dict() and not fixed.net.initial_state(2).any()
+    assert "initial" not in fixed.net.state_dict()
+    assert not fixed.net.initial_state(2).any()
     before = learnt.net.initial_state(2)
-    assert not before.any() and before.shape == (2, learnt.net.torso.state_size)
+    assert not before.any()
+    assert before.shape == (2, learnt.net.torso.state_size)
     learnt.iterate()  # the episodes that started in the rollout pass their gradient to it
     after = learnt.net.initial_state(2)
-    assert after.abs().min() > 0 and torch.equal(after[0], after[1])
+    assert after.abs().min() > 0
+    assert torch.equal(after[0], after[1])
     assert torch.equal(learnt.net.state_dict()["initial"], after[0])
 
 
@@ -187,7 +201,8 @@ def test_ppo_mlp_learns_to_reach_the_goal():
     rng = np.random.default_rng(0)
     random = _success_rate(lambda obs: rng.uniform(-2, 2, (len(obs), 2)))
     trained = _success_rate(Policy(ppo.net, Layout.of(env), "ppo-mlp").act)
-    assert random < 0.2 and trained > 0.6, (random, trained)
+    assert random < 0.2, (random, trained)
+    assert trained > 0.6, (random, trained)
 
 
 def test_action_bound_by_hand():

@@ -25,9 +25,11 @@ def _rows(out):
 
 def test_train_writes_logs_and_a_checkpoint(tmp_path):
     result = train("ppo-gru", _env, steps=64, seed=0, out_dir=tmp_path, config=TINY, progress=False)
-    assert result["iteration"] == 2 and result["env_steps"] == 64
+    assert result["iteration"] == 2
+    assert result["env_steps"] == 64
     rows = _rows(tmp_path)
-    assert [r["iteration"] for r in rows] == ["1", "2"] and [r["env_steps"] for r in rows] == ["32", "64"]
+    assert [r["iteration"] for r in rows] == ["1", "2"]
+    assert [r["env_steps"] for r in rows] == ["32", "64"]
     assert {
         "episode_reward_mean",
         "success_rate",
@@ -40,8 +42,11 @@ def test_train_writes_logs_and_a_checkpoint(tmp_path):
     } <= set(rows[0])
     assert any((tmp_path / "tb").iterdir())
     ck = load_checkpoint(tmp_path / "checkpoint.pt")
-    assert ck["algo"] == "ppo-gru" and ck["config"]["torso"] == "gru" and ck["config"]["hidden"] == 16
-    assert ck["layout"].name == "point_goal.v1+0" and ck["layout"].obs_dim == 4
+    assert ck["algo"] == "ppo-gru"
+    assert ck["config"]["torso"] == "gru"
+    assert ck["config"]["hidden"] == 16
+    assert ck["layout"].name == "point_goal.v1+0"
+    assert ck["layout"].obs_dim == 4
 
 
 def test_resume_continues_the_iteration_count(tmp_path):
@@ -49,9 +54,11 @@ def test_resume_continues_the_iteration_count(tmp_path):
     with open(tmp_path / "progress.csv", "a") as f:  # a row logged after the last save, before a crash
         f.write("3," + ",".join(["0"] * (len(_rows(tmp_path)[0]) - 1)) + "\n")
     result = train("ppo-lstm", _env, steps=128, seed=0, out_dir=tmp_path, config=TINY, resume=True, progress=False)
-    assert result["iteration"] == 4 and result["env_steps"] == 128
+    assert result["iteration"] == 4
+    assert result["env_steps"] == 128
     rows = _rows(tmp_path)
-    assert [r["iteration"] for r in rows] == ["1", "2", "3", "4"] and rows[2]["env_steps"] == "96"
+    assert [r["iteration"] for r in rows] == ["1", "2", "3", "4"]
+    assert rows[2]["env_steps"] == "96"
     adam = load_checkpoint(tmp_path / "checkpoint.pt")["train_state"]["optimizer"]["state"][0]
     assert int(adam["step"]) == 4 * TINY["epochs"] * TINY["minibatches"]  # the optimizer went on, too
 
@@ -72,8 +79,10 @@ def test_a_resumed_leg_may_anneal_the_learning_rate(tmp_path):
     lrs = [float(r["learning_rate"]) for r in rows[2:]]
     assert lrs == pytest.approx([1e-4, 1e-4 * (1 - 32 / 64), 0.0])  # the updates after steps 96, 128, 160
     ck = load_checkpoint(tmp_path / "checkpoint.pt")
-    assert ck["config"]["lr_anneal_steps"] == (96, 160) and ck["config"]["bound_coef"] == 1.0
-    assert ck["config"]["learning_rate"] == 1e-4 and ck["config"]["gamma"] == 0.99
+    assert ck["config"]["lr_anneal_steps"] == (96, 160)
+    assert ck["config"]["bound_coef"] == 1.0
+    assert ck["config"]["learning_rate"] == 1e-4
+    assert ck["config"]["gamma"] == 0.99
     assert ck["config"]["epochs"] == TINY["epochs"]
     assert ck["train_state"]["optimizer"]["param_groups"][0]["lr"] == 0.0
     with pytest.raises(InputError, match="0 <= from < to") as e:
@@ -87,7 +96,8 @@ def test_same_seed_same_run(tmp_path):
         seed = 1 if name == "c" else 0
         train("ppo-gru", _env, steps=64, seed=seed, out_dir=tmp_path / name, config=TINY, progress=False)
         runs.append([{k: v for k, v in r.items() if k != "steps_per_s"} for r in _rows(tmp_path / name)])
-    assert runs[0] == runs[1] and runs[0] != runs[2]
+    assert runs[0] == runs[1]
+    assert runs[0] != runs[2]
     w = [load_checkpoint(tmp_path / n / "checkpoint.pt")["weights"] for n in "ab"]
     assert all(torch.equal(w[0][k], w[1][k]) for k in w[0])
 
@@ -105,9 +115,11 @@ def test_ddpg_trains_and_resumes(tmp_path):
     train("ddpg", _env, steps=64, seed=0, out_dir=tmp_path, config=cfg, progress=False)
     result = train("ddpg", _env, steps=96, seed=0, out_dir=tmp_path, config=cfg, resume=True, progress=False)
     rows = _rows(tmp_path)
-    assert result["iteration"] == 6 and [r["iteration"] for r in rows] == [str(i) for i in range(1, 7)]
+    assert result["iteration"] == 6
+    assert [r["iteration"] for r in rows] == [str(i) for i in range(1, 7)]
     # Learning starts after 32 steps; on resume once the emptied buffer holds a batch again.
-    assert rows[0]["critic_loss"] == "nan" and float(rows[-1]["critic_loss"]) >= 0
+    assert rows[0]["critic_loss"] == "nan"
+    assert float(rows[-1]["critic_loss"]) >= 0
 
 
 def test_bad_settings_are_reported(tmp_path):
@@ -128,4 +140,5 @@ def test_bad_settings_are_reported(tmp_path):
     torch.save({**saved, "config": {**saved["config"], "burn_in": 8}}, tmp_path / "checkpoint.pt")
     with pytest.raises(InputError, match="unknown setting 'burn_in'") as e:
         train("ppo-mlp", _env, steps=64, out_dir=tmp_path, config=TINY, resume=True, progress=False)
-    assert e.value.file == str(tmp_path / "checkpoint.pt") and e.value.key == "config.burn_in"
+    assert e.value.file == str(tmp_path / "checkpoint.pt")
+    assert e.value.key == "config.burn_in"

@@ -28,8 +28,11 @@ def test_shipped_policy_fits_the_layout_and_acts_in_the_box(path):
     contacts = Policy.load(path).contacts
     policy = Policy.load(path, expect=world.layout(contacts))
     act = policy.act(world.observations(contacts)[0])
-    assert act.shape == (5, 2) and np.all(act[:, 0] >= -25) and np.all(act[:, 0] <= 25)
-    assert np.all(act[:, 1] >= 0) and np.all(act[:, 1] <= 20)
+    assert act.shape == (5, 2)
+    assert np.all(act[:, 0] >= -25)
+    assert np.all(act[:, 0] <= 25)
+    assert np.all(act[:, 1] >= 0)
+    assert np.all(act[:, 1] <= 20)
 
 
 @pytest.mark.policy
@@ -69,7 +72,8 @@ def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area
         w.step()
         assert w.command[0, 0, 0] == want
         steps += 1
-    assert steps > 50 and abs(np.degrees(w.heading_error[0, 0])) < 2.0  # on its course at the entry
+    assert steps > 50
+    assert abs(np.degrees(w.heading_error[0, 0])) < 2.0  # on its course at the entry
     # from the entry on the policy steers (Rule 14: it alters to starboard)
     rudders = []
     while w.report.n_in_action_area[0, 0]:
@@ -80,7 +84,8 @@ def test_the_transit_autopilot_steers_a_policy_until_a_ts_enters_its_action_area
     # the episode's record: every step before the entry steered by the autopilot
     ep = run_episode(head_on, {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
     m = episode_metrics(ep)["ships"]["os"]
-    assert ep.on_autopilot[1 : steps + 1, 0].all() and m["autopilot_s"] >= steps * head_on.dt_s
+    assert ep.on_autopilot[1 : steps + 1, 0].all()
+    assert m["autopilot_s"] >= steps * head_on.dt_s
     assert m["ships"]["ts1"]["encounter"]["entered_action_area_s"] == steps * head_on.dt_s
 
 
@@ -101,7 +106,8 @@ def test_the_transit_autopilot_leaves_the_policy_to_steer_round_land():
     w = _policy_world(sc)
     want = _autopilot_rudder(w)
     w.step()
-    assert w.command[0, 0, 0] != want and w.command[0, 0, 0] > 2.0
+    assert w.command[0, 0, 0] != want
+    assert w.command[0, 0, 0] > 2.0
 
 
 def _largest_difference(src, dst, scenario_path) -> float:
@@ -127,7 +133,8 @@ def test_add_contacts_widens_the_network_without_changing_its_actions(tmp_path):
     scenario = ROOT / "scenarios/table3_head_on.yaml"
     add_contacts(src, dst)
     ck = load_checkpoint(dst)
-    assert ck["layout"].name == "marine_marl.obs.v1+contacts:37" and ck["layout"].obs_dim == 42 + 3 * 37
+    assert ck["layout"].name == "marine_marl.obs.v1+contacts:37"
+    assert ck["layout"].obs_dim == 42 + 3 * 37
     # zero weights from the contacts: the same actions but for float32 rounding, over a whole run
     assert _largest_difference(src, dst, scenario) < 1e-4
     # both drive as `policy:` in an env without contacts (the world adds them to the view for the wide one) and in

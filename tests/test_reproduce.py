@@ -18,7 +18,8 @@ def test_head_on_times_of_the_rule_based_os():
     ep = run_episode(load_scenario(SCENARIOS / "table3_head_on.yaml"))
     times = encounter_times(ep)
     # Eq. 2 with D_f = 1 nm puts the entry at 355 s, 2.86 nm (docs/model.md); the colregs OS turns at once
-    assert times["entry_s"] == 355.0 and times["entry_nm"] == pytest.approx(2.86, abs=0.01)
+    assert times["entry_s"] == 355.0
+    assert times["entry_nm"] == pytest.approx(2.86, abs=0.01)
     assert times["entry_s"] <= times["first_action_s"] <= times["entry_s"] + 10.0
     assert times["clear_s"] > times["first_action_s"]
     # the colregs OS holds its course for the goal (0.16, 3.83) from (0, -2) until the entry: 1.57 deg to starboard

@@ -81,8 +81,10 @@ def test_the_observation_steers_for_the_route_point_and_the_reward_counts_the_di
     obs = w.reset(0)
     n = w.n_lines
     # each point in turn: (0, 1) dead ahead, 1 nm off; 3 nm to go by way of (1, 1); the goal itself 1 nm east
-    assert obs[0, 0, n + 2] == pytest.approx(0.0, abs=1e-9) and obs[0, 0, n + 3] == pytest.approx(1.0)
-    assert w.d_to_go[0, 0] == pytest.approx(3.0) and w.d_goal[0, 0] == pytest.approx(1.0)
+    assert obs[0, 0, n + 2] == pytest.approx(0.0, abs=1e-9)
+    assert obs[0, 0, n + 3] == pytest.approx(1.0)
+    assert w.d_to_go[0, 0] == pytest.approx(3.0)
+    assert w.d_goal[0, 0] == pytest.approx(1.0)
     before = w.d_to_go[0, 0]
     res = w.step(np.array([[[0.0, 10.0]]]), driven=np.ones((1, 1), bool))
     assert w.route_idx[0, 0] == 0
@@ -93,7 +95,8 @@ def test_the_observation_steers_for_the_route_point_and_the_reward_counts_the_di
     w = World([_routed(True)])
     obs = w.reset(0)
     assert w.route_idx[0, 0] == 2
-    assert obs[0, 0, n + 2] == pytest.approx(90.0) and obs[0, 0, n + 3] == pytest.approx(1.0)
+    assert obs[0, 0, n + 2] == pytest.approx(90.0)
+    assert obs[0, 0, n + 3] == pytest.approx(1.0)
     assert w.d_to_go[0, 0] == pytest.approx(1.0)
 
 
@@ -117,8 +120,10 @@ def test_a_new_placement_may_bring_a_longer_route():
     assert World([scenario]).route.shape[2] == 1
     w = World([scenario], hooks=WorldHooks(ship_placer=placer))
     w.reset(0)
-    assert w.route.shape[2] == 3 and w.route_len[0, 0] == 3
-    assert np.array_equal(w.target[0, 0], (0, 1)) and w.d_to_go[0, 0] == pytest.approx(3.0)
+    assert w.route.shape[2] == 3
+    assert w.route_len[0, 0] == 3
+    assert np.array_equal(w.target[0, 0], (0, 1))
+    assert w.d_to_go[0, 0] == pytest.approx(3.0)
 
 
 def test_the_generator_can_give_the_os_its_route_as_waypoints():
@@ -126,7 +131,8 @@ def test_the_generator_can_give_the_os_its_route_as_waypoints():
     with_turns = 0
     for seed in range(12):
         plain, routed = generate_scenario(seed, 2, "eval"), generate_scenario(seed, 2, "eval", cfg)
-        assert plain.own_ship.waypoints == [] and not plain.own_ship.waypoints_in_sight
+        assert plain.own_ship.waypoints == []
+        assert not plain.own_ship.waypoints_in_sight
         own, chart = routed.own_ship, routed.chart()
         assert [s.start for s in routed.ships] == [s.start for s in plain.ships]  # the same ships, and a plan
         route = water_route(chart, own.start, own.goal, cfg.os_goal.reach_clearance_nm, cfg.route_cell_nm)

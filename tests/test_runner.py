@@ -22,9 +22,11 @@ def test_run_command_writes_every_record(tmp_path):
     assert res.exit_code == 0, res.output
     m = json.loads((tmp_path / "metrics.json").read_text())
     os_ = m["ships"]["os"]
-    assert os_["outcome"] == "goal" and os_["controller"] == "colregs"
+    assert os_["outcome"] == "goal"
+    assert os_["controller"] == "colregs"
     enc = os_["ships"]["ts1"]["encounter"]
-    assert enc["type"] == "head_on" and enc["verdict"] == "compliant"
+    assert enc["type"] == "head_on"
+    assert enc["verdict"] == "compliant"
     assert 0.136 < os_["ships"]["ts1"]["min_distance_nm"] < 3.0
     assert os_["path_length_nm"] > 5.83  # the straight start-goal distance; the OS detoured
     rows = list(csv.DictReader(open(tmp_path / "trajectory.csv")))
@@ -42,7 +44,8 @@ def test_run_command_writes_every_record(tmp_path):
         "speed_cmd",
         "autopilot",
     }
-    assert {r["autopilot"] for r in rows} == {"0"} and os_["autopilot_s"] == 0.0  # no policy, no transit autopilot
+    assert {r["autopilot"] for r in rows} == {"0"}
+    assert os_["autopilot_s"] == 0.0  # no policy, no transit autopilot
     first_os = next(r for r in rows if r["ship"] == "os")
     assert (float(first_os["x"]), float(first_os["y"])) == (0.0, -2.0)
     assert float(first_os["lat"]) == pytest.approx(-2.0 / 60.0, abs=1e-3)  # open water origin (0, 0)
@@ -71,4 +74,5 @@ def test_bad_agent_overrides(agents, match):
 
 def test_run_command_bad_agent_is_a_message():
     res = CliRunner().invoke(main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--agent", "os", "--out", "x"])
-    assert res.exit_code == 1 and "ID=CONTROLLER" in res.output
+    assert res.exit_code == 1
+    assert "ID=CONTROLLER" in res.output

@@ -53,14 +53,16 @@ def test_predicted_entries(case):
 def test_against_the_paper():
     cfg = ActionAreaConfig()
     _, t, d = entry("head-on", cfg)
-    assert abs(t - 345) <= 10 and abs(d - 2.94) <= 0.1
+    assert abs(t - 345) <= 10
+    assert abs(d - 2.94) <= 0.1
     _, t, _ = entry("overtaking", cfg)
     assert t == 0  # inside from the start, as in the paper
     _, t, _ = entry("crossing stand-on", cfg)
     assert abs(t - 655) <= 5
     # The knots reading enters the head-on area almost two minutes early even with no D_f at all.
     _, t, d = entry("head-on", ActionAreaConfig(speed_unit="kn", d_f_nm=1e-9))
-    assert t == pytest.approx(230) and d == pytest.approx(3.62, abs=0.01)
+    assert t == pytest.approx(230)
+    assert d == pytest.approx(3.62, abs=0.01)
 
 
 def test_paper_crossing_range_is_not_the_tables_geometry():

@@ -57,10 +57,12 @@ def test_cpa_of_an_offset_head_on_pass():
 
 def test_cpa_without_relative_motion_and_when_opening():
     rep, _ = assess((0, 0, 30, 10), (1, 1, 30, 10))
-    assert rep.tcpa_s[0, 0, 1] == 0.0 and rep.dcpa_nm[0, 0, 1] == pytest.approx(np.sqrt(2))
+    assert rep.tcpa_s[0, 0, 1] == 0.0
+    assert rep.dcpa_nm[0, 0, 1] == pytest.approx(np.sqrt(2))
     assert rep.situation[0, 0, 1] == Encounter.NONE
     rep, _ = assess((0, 0, 0, 10), (0, -1, 180, 5))  # astern and going away
-    assert rep.tcpa_s[0, 0, 1] < 0 and rep.situation[0, 0, 1] == Encounter.NONE
+    assert rep.tcpa_s[0, 0, 1] < 0
+    assert rep.situation[0, 0, 1] == Encounter.NONE
 
 
 def test_cpa_equals_sampled_minimum():
@@ -197,7 +199,8 @@ def test_head_on_alteration_keeps_the_encounter_and_complies():
     state = EncounterState.zeros(1, 2)
     ts = (0.0, 2.0, 180.0, 10.0)
     rep, _ = assess((0, 0, 0, 14), ts, state=state)
-    assert rep.in_action_area[0, 0, 1] and state.encounter[0, 0, 1] == Encounter.HEAD_ON
+    assert rep.in_action_area[0, 0, 1]
+    assert state.encounter[0, 0, 1] == Encounter.HEAD_ON
     assert rep.compliance[0, 0, 1] == Compliance.VIOLATION  # standing on into a head-on
     rep, _ = assess((0, 0, 20, 14), ts, state=state)
     assert rep.compliance[0, 0, 1] == Compliance.VIOLATION  # 20° to starboard is not yet readily apparent
@@ -209,7 +212,8 @@ def test_head_on_alteration_keeps_the_encounter_and_complies():
     assert rep.dcpa_nm[0, 0, 1] < CFG.safe_cpa_nm
     assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT  # and 35° to starboard is a readily apparent alteration
     rep, _ = assess((0, 0, 0, 14), (0.0, 4.0, 180.0, 10.0), state=state)  # the TS outside the action area
-    assert state.encounter[0, 0, 1] == Encounter.NONE and rep.compliance[0, 0, 1] == Compliance.NOT_APPLICABLE
+    assert state.encounter[0, 0, 1] == Encounter.NONE
+    assert rep.compliance[0, 0, 1] == Compliance.NOT_APPLICABLE
 
 
 def test_give_way_must_not_pass_ahead():
@@ -242,7 +246,8 @@ def test_stand_on_holds_course_and_speed_until_immediate_danger():
         rep, _ = assess(own, ts, state=state)
         assert rep.compliance[0, 0, 1] == Compliance.VIOLATION
     rep, _ = assess((0, 0, 30, 14), (-0.1, 0.1, 90.0, 8.0), state=state)  # inside the domain
-    assert rep.immediate_danger[0, 0, 1] and rep.in_danger[0, 0]
+    assert rep.immediate_danger[0, 0, 1]
+    assert rep.in_danger[0, 0]
     assert rep.compliance[0, 0, 1] == Compliance.IMMEDIATE_DANGER
 
 
@@ -250,7 +255,8 @@ def test_overtaking_either_side():
     state = EncounterState.zeros(1, 2)
     ts = (0.0, 1.0, 0.0, 5.0)
     rep, _ = assess((0, 0, 0, 14), ts, state=state)
-    assert state.encounter[0, 0, 1] == Encounter.OVERTAKING and rep.compliance[0, 0, 1] == Compliance.VIOLATION
+    assert state.encounter[0, 0, 1] == Encounter.OVERTAKING
+    assert rep.compliance[0, 0, 1] == Compliance.VIOLATION
     for course, want in ((20, Compliance.VIOLATION), (35, Compliance.COMPLIANT), (-35, Compliance.COMPLIANT)):
         rep, _ = assess((0, 0, course, 14), ts, state=state)
         assert rep.compliance[0, 0, 1] == want
@@ -260,18 +266,23 @@ def test_overtaking_either_side():
 
 def test_no_risk_of_collision_no_duty():
     rep, _ = assess((0, 0, 0, 14), (1.2, 2.0, 180.0, 10.0))  # nearly reciprocal but passing 1.2 nm off
-    assert rep.in_action_area[0, 0, 1] and rep.dcpa_nm[0, 0, 1] >= CFG.safe_cpa_nm
+    assert rep.in_action_area[0, 0, 1]
+    assert rep.dcpa_nm[0, 0, 1] >= CFG.safe_cpa_nm
     assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT
 
 
 def test_multi_ship_and_inactive_ships():
     ships = [(0, 0, 0, 14), (0, 2, 180, 10), (1.0, 1.0, 270, 8), (0, 10, 180, 10)]
     rep, _ = assess(*ships)
-    assert rep.n_in_action_area[0, 0] == 2 and rep.multi_ship[0, 0]
-    assert not rep.in_action_area[0, 0, 3] and rep.compliance[0, 0, 3] == Compliance.NOT_APPLICABLE
+    assert rep.n_in_action_area[0, 0] == 2
+    assert rep.multi_ship[0, 0]
+    assert not rep.in_action_area[0, 0, 3]
+    assert rep.compliance[0, 0, 3] == Compliance.NOT_APPLICABLE
     rep, state = assess(*ships, active=[True, True, False, True])
-    assert rep.n_in_action_area[0, 0] == 1 and not rep.multi_ship[0, 0]
-    assert (rep.compliance[0, 2] == 0).all() and (rep.compliance[0, :, 2] == 0).all()
+    assert rep.n_in_action_area[0, 0] == 1
+    assert not rep.multi_ship[0, 0]
+    assert (rep.compliance[0, 2] == 0).all()
+    assert (rep.compliance[0, :, 2] == 0).all()
     assert (state.encounter[0, 2] == 0).all()
 
 
@@ -279,7 +290,8 @@ def test_state_reset():
     state = EncounterState.zeros(2, 2)
     state.encounter[:] = Encounter.HEAD_ON
     state.reset(np.array([True, False]))
-    assert (state.encounter[0] == 0).all() and (state.encounter[1] == Encounter.HEAD_ON).all()
+    assert (state.encounter[0] == 0).all()
+    assert (state.encounter[1] == Encounter.HEAD_ON).all()
 
 
 def test_batched_equals_one_env_at_a_time():

@@ -127,7 +127,8 @@ def test_ship_on_a_line_reads_its_near_edge():
     assert lengths[line] == pytest.approx(rng_nm - radius)
     assert hit[line] == RadarHit.SHIP
     others = np.arange(CFG.n_lines) != line
-    assert (hit[others] == RadarHit.NONE).all() and (lengths[others] == CFG.range_nm).all()
+    assert (hit[others] == RadarHit.NONE).all()
+    assert (lengths[others] == CFG.range_nm).all()
 
 
 def test_ship_up_close_reads_its_hull_on_several_lines():
@@ -164,10 +165,12 @@ def test_every_ts_inside_the_action_area_is_on_some_line(v_rel, frac, bearing, h
 def test_ended_ships_are_invisible_and_blind():
     grid = SegmentGrid.build(FAR_BOX, 1.0)
     lengths, hit = one_ship(grid, (0.0, 0.0), 0.0, others=[(0.0, 1.0)], active=[True, False])
-    assert (hit == RadarHit.NONE).all() and (lengths == CFG.range_nm).all()
+    assert (hit == RadarHit.NONE).all()
+    assert (lengths == CFG.range_nm).all()
     p = np.array([[[0.0, 0.0], [0.0, 1.0]]])
     lengths, hit, ship = cast_radar(grid, 0, p, np.zeros((1, 2)), np.array([[False, True]]), CFG)
-    assert (lengths[0, 0] == CFG.range_nm).all() and (hit[0, 0] == RadarHit.NONE).all()
+    assert (lengths[0, 0] == CFG.range_nm).all()
+    assert (hit[0, 0] == RadarHit.NONE).all()
     assert (hit[0, 1] == RadarHit.NONE).all()  # ship 1 does not see the ended ship 0
     assert (ship == -1).all()
 
@@ -176,13 +179,16 @@ def test_a_ship_hides_the_shore_behind_it_and_each_line_names_the_ship_it_sees()
     shore = np.array([[-10.0, 2.0, 10.0, 2.0]])
     grid = SegmentGrid.build(np.vstack([shore, FAR_BOX]), 0.25)
     lengths, hit = one_ship(grid, (0.0, 0.0), 0.0, others=[(0.0, 1.0)])
-    assert hit[0] == RadarHit.SHIP and lengths[0] < 1.0
+    assert hit[0] == RadarHit.SHIP
+    assert lengths[0] < 1.0
     assert hit[1] == RadarHit.LAND
     # three ships in a row, north: the middle one (1) sees 0 astern and 2 ahead; the shore's lines see no ship
     p = np.array([[[0.0, 0.0], [0.0, 1.0], [0.0, 1.5]]])
     _, hit, ship = cast_radar(grid, 0, p, np.zeros((1, 3)), np.ones((1, 3), bool), CFG)
     astern = CFG.n_lines // 2  # 18 of 37: 175°, the line nearest astern; the disc at 1 nm spans it
-    assert ship[0, 1, 0] == 2 and ship[0, 1, astern] == 0 and ship[0, 0, 0] == 1
+    assert ship[0, 1, 0] == 2
+    assert ship[0, 1, astern] == 0
+    assert ship[0, 0, 0] == 1
     assert (ship[0][hit[0] != RadarHit.SHIP] == -1).all()
 
 

@@ -10,7 +10,8 @@ def test_buckets_hold_exactly_the_segments_that_touch_each_cell():
     rng = np.random.default_rng(1)
     seg = np.column_stack([rng.uniform(-3, 3, (200, 2)), rng.uniform(-3, 3, (200, 2))])
     g = SegmentGrid.build(seg, 0.7)
-    assert np.all(np.diff(g.cell_start) >= 0) and g.cell_start[-1] == len(g.cell_items)
+    assert np.all(np.diff(g.cell_start) >= 0)
+    assert g.cell_start[-1] == len(g.cell_items)
     np.testing.assert_array_equal(g.cell_segments, seg[g.cell_items])
     nx, ny = int(g.nx[0]), int(g.ny[0])
     for cell in range(nx * ny):
@@ -77,7 +78,8 @@ def test_concatenated_charts_keep_their_own_cells():
     a = SegmentGrid.build(np.array([[-1.0, 1.0, 1.0, 1.0]]), 0.25)
     b = SegmentGrid.build(np.array([[-1.0, 3.0, 1.0, 3.0], [-1.0, 0.5, -0.5, 0.5]]), 0.4)
     g = SegmentGrid.concat([a, b])
-    assert g.n_charts == 2 and len(g.cell_start) == len(a.cell_start) + len(b.cell_start) - 1
+    assert g.n_charts == 2
+    assert len(g.cell_start) == len(a.cell_start) + len(b.cell_start) - 1
     np.testing.assert_array_equal(g.cell_base, [0, len(a.cell_start) - 1])
     np.testing.assert_array_equal(g.segments[g.cell_items], g.cell_segments)
     np.testing.assert_array_equal(g.cell_clearance, np.concatenate([a.cell_clearance, b.cell_clearance]))

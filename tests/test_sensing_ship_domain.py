@@ -32,7 +32,9 @@ def test_radii_follow_eq1_at_rest_and_at_the_reference_speed():
 
 def test_shape_is_fore_starboard_port_aft_at_every_speed():
     r = quadrant_radii(SPEEDS, L, CFG)
-    assert (r[:, 0] > r[:, 1]).all() and (r[:, 1] > r[:, 2]).all() and (r[:, 2] > r[:, 3]).all()
+    assert (r[:, 0] > r[:, 1]).all()
+    assert (r[:, 1] > r[:, 2]).all()
+    assert (r[:, 2] > r[:, 3]).all()
     # Along the bow, starboard beam, port beam and stern the domain reaches the quadrant radii.
     axes = domain_radii(SPEEDS, L, np.deg2rad([0.0, 90.0, 270.0, 180.0]), CFG)
     np.testing.assert_allclose(axes, r, rtol=1e-12)
@@ -55,7 +57,8 @@ def test_domain_sits_between_collision_distance_and_action_area():
     assert inner.min() > D_COLLISION
     assert r.max() < ActionAreaConfig().d_f_nm
     lo, hi = domain_extent(L, 20.0, theta, CFG)
-    assert lo == pytest.approx(r.min()) and hi == pytest.approx(r.max())
+    assert lo == pytest.approx(r.min())
+    assert hi == pytest.approx(r.max())
     assert (lo, hi) == pytest.approx((0.151, 0.476), abs=1e-3)
 
 

@@ -51,7 +51,8 @@ def test_zero_weights_from_the_contacts_leave_the_actions_as_they_were(tmp_path,
     _checkpoint(src, algo)
     wide = add_contacts(src, dst)
     assert wide == load_checkpoint(dst)["layout"]
-    assert wide.name == f"{CONTACTS_LAYOUT}:{N_LINES}" and wide.obs_dim == NARROW.obs_dim + 3 * N_LINES
+    assert wide.name == f"{CONTACTS_LAYOUT}:{N_LINES}"
+    assert wide.obs_dim == NARROW.obs_dim + 3 * N_LINES
     assert wide.obs_low == NARROW.obs_low + (0.0,) * N_LINES + (-2.0 * MAX_SPEED,) * (2 * N_LINES)
     assert wide.obs_high == NARROW.obs_high + (1.0,) * N_LINES + (2.0 * MAX_SPEED,) * (2 * N_LINES)
     assert (wide.act_low, wide.act_high) == (NARROW.act_low, NARROW.act_high)
@@ -69,7 +70,8 @@ def test_zero_weights_from_the_contacts_leave_the_actions_as_they_were(tmp_path,
     for key in ("exp_avg", "exp_avg_sq"):
         before, after = (ck["train_state"]["optimizer"]["state"][index][key] for ck in (ck_src, ck_dst))
         n_obs = NARROW.obs_dim
-        assert torch.equal(after[:, :n_obs], before[:, :n_obs]) and torch.equal(after[:, -N_LINES:], before[:, n_obs:])
+        assert torch.equal(after[:, :n_obs], before[:, :n_obs])
+        assert torch.equal(after[:, -N_LINES:], before[:, n_obs:])
         assert not after[:, n_obs : n_obs + 3 * N_LINES].any()
     adam = torch.optim.Adam(net.parameters())
     adam.load_state_dict(ck_dst["train_state"]["optimizer"])
@@ -94,6 +96,8 @@ def test_checkpoint_add_contacts_command(tmp_path):
     runner = CliRunner()
     result = runner.invoke(main, ["checkpoint", "add-contacts", str(src), str(dst)])
     assert result.exit_code == 0, result.output
-    assert f"{CONTACTS_LAYOUT}:{N_LINES}" in result.output and load_checkpoint(dst)["layout"].obs_dim == 21
+    assert f"{CONTACTS_LAYOUT}:{N_LINES}" in result.output
+    assert load_checkpoint(dst)["layout"].obs_dim == 21
     again = runner.invoke(main, ["checkpoint", "add-contacts", str(dst), str(tmp_path / "again.pt")])
-    assert again.exit_code == 1 and "already sees the radar contacts" in again.output
+    assert again.exit_code == 1
+    assert "already sees the radar contacts" in again.output

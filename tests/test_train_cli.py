@@ -30,8 +30,10 @@ def run_dir(tmp_path_factory):
 
 def test_train_writes_logs_and_checkpoint(run_dir):
     rows = (run_dir / "progress.csv").read_text().splitlines()
-    assert rows[0].startswith("iteration,env_steps") and len(rows) == 1 + 2  # 2 iterations of 8 x 32 steps
-    assert (run_dir / "checkpoint.pt").is_file() and any((run_dir / "tb").iterdir())
+    assert rows[0].startswith("iteration,env_steps")
+    assert len(rows) == 1 + 2  # 2 iterations of 8 x 32 steps
+    assert (run_dir / "checkpoint.pt").is_file()
+    assert any((run_dir / "tb").iterdir())
 
 
 def test_resume_continues_the_count(run_dir, tmp_path):
@@ -85,21 +87,24 @@ def test_checkpoint_from_another_layout_is_refused(tmp_path):
     bad = sc.model_copy(update={"ships": ships})
     with pytest.raises(InputError) as e:
         World([bad])
-    assert "checkpoint.pt" in str(e.value) and "42" in str(e.value)
+    assert "checkpoint.pt" in str(e.value)
+    assert "42" in str(e.value)
 
 
 def test_bad_training_config_is_located(tmp_path):
     cfg = tmp_path / "bad.yaml"
     cfg.write_text("waters:\n  n_envs: 0\n")
     res = CliRunner().invoke(main, ["train", "--algo", "ppo-mlp", "--config", str(cfg), "--out", str(tmp_path)])
-    assert res.exit_code == 1 and "waters.n_envs" in res.output
+    assert res.exit_code == 1
+    assert "waters.n_envs" in res.output
 
 
 def test_plot_training(run_dir, tmp_path):
     out = tmp_path / "fig8.png"
     res = CliRunner().invoke(main, ["plot-training", str(run_dir), "-o", str(out)])
     assert res.exit_code == 0, res.output
-    assert "ppo-gru: 1 run(s)" in res.output and out.read_bytes()[:4] == b"\x89PNG"
+    assert "ppo-gru: 1 run(s)" in res.output
+    assert out.read_bytes()[:4] == b"\x89PNG"
 
 
 @pytest.mark.parametrize(
@@ -124,9 +129,12 @@ def test_every_bad_training_setting_is_located(tmp_path, text, key, problem):
     cfg.write_text(text)
     with pytest.raises(InputError) as e:
         read_training_config(str(cfg), "ppo-gru")
-    assert (e.value.file, e.value.key) == (str(cfg), key) and problem in e.value.problem
+    assert (e.value.file, e.value.key) == (str(cfg), key)
+    assert problem in e.value.problem
     res = CliRunner().invoke(main, ["train", "--algo", "ppo-gru", "--config", str(cfg), "--out", str(tmp_path / "o")])
-    assert res.exit_code == 1 and f"{cfg}: {key}: " in res.output and not (tmp_path / "o").exists()
+    assert res.exit_code == 1
+    assert f"{cfg}: {key}: " in res.output
+    assert not (tmp_path / "o").exists()
 
 
 def test_a_ddpg_setting_is_checked_against_ddpg(tmp_path):

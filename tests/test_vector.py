@@ -22,8 +22,11 @@ ships:
 def test_own_ship_is_driven_and_episodes_restart():
     env = OwnShipVecEnv([load_scenario_text(SHORT)] * 3)
     obs = env.reset(0)
-    assert obs.shape == (3, 42) and obs.dtype == np.float32 and env.layout == "marine_marl.obs.v1:37"
-    assert (obs >= env.obs_low).all() and (obs <= env.obs_high).all()
+    assert obs.shape == (3, 42)
+    assert obs.dtype == np.float32
+    assert env.layout == "marine_marl.obs.v1:37"
+    assert (obs >= env.obs_low).all()
+    assert (obs <= env.obs_high).all()
     returns, restarted = [], []
     for _ in range(30):
         obs, rew, term, trunc, reset, info = env.step(np.array([[0.0, 14.0], [25.0, 14.0], [0.0, 14.0]]))
@@ -32,8 +35,10 @@ def test_own_ship_is_driven_and_episodes_restart():
     returns, restarted = np.array(returns), np.array(restarted)
     # env 0 and 2 sail straight to the goal 0.5 nm ahead (~26 steps at 14 kn) and end with the goal reward
     done0 = np.flatnonzero(~np.isnan(returns[:, 0]))
-    assert len(done0) == 1 and returns[done0[0], 0] > 5000.0
-    assert restarted[done0[0] + 1, 0] and not restarted[done0[0], 0]
+    assert len(done0) == 1
+    assert returns[done0[0], 0] > 5000.0
+    assert restarted[done0[0] + 1, 0]
+    assert not restarted[done0[0], 0]
     assert np.isnan(returns[:, 1]).all()  # env 1 circles at full rudder: still sailing
 
 
@@ -42,7 +47,10 @@ def test_truncation_at_the_step_cap():
     env.reset(0)
     for _ in range(40):
         _, _, term, trunc, _, info = env.step(np.array([[25.0, 14.0]]))
-    assert trunc[0] and not term[0] and info["success"][0] == 0.0 and info["episode_length"][0] == 40
+    assert trunc[0]
+    assert not term[0]
+    assert info["success"][0] == 0.0
+    assert info["episode_length"][0] == 40
 
 
 def test_new_goal_on_arrival_keeps_the_episode_going():
@@ -90,20 +98,29 @@ def test_traffic_enters_when_given_a_track_and_leaves_past_its_goal_or_its_encou
     env = OwnShipVecEnv([load_scenario_text(text)], hooks=WorldHooks(ts_placer=placer))
     w = env.world
     env.reset(0)
-    assert not w.active[0, 0] and w.active[0, 1]  # the TS starts offstage
+    assert not w.active[0, 0]  # the TS starts offstage
+    assert w.active[0, 1]
     for _ in range(4):
         env.step(np.array([[0.0, 14.0]]))
-    assert not w.active[0, 0] and [c for c, _ in calls] == [1, 2, 3, 4]  # asked every step, given nothing
+    assert not w.active[0, 0]
+    assert [c for c, _ in calls] == [1, 2, 3, 4]  # asked every step, given nothing
     env.step(np.array([[0.0, 14.0]]))
-    assert w.active[0, 0] and (w.pos[0, 0] == [2.0, 2.0]).all()  # entered on the track at step 5
-    assert w.heading[0, 0] == -np.pi and w.hold_heading[0, 0] == np.pi  # due south, compass rad
-    assert w.hold_speed_kn[0, 0] == 6.0 and w.state.u[0, 0] == kn_to_ms(6.0)
-    assert (w.goal[0, 0] == [2.0, 1.6]).all() and len(calls) == 5
+    assert w.active[0, 0]
+    assert (w.pos[0, 0] == [2.0, 2.0]).all()  # entered on the track at step 5
+    assert w.heading[0, 0] == -np.pi
+    assert w.hold_heading[0, 0] == np.pi  # due south, compass rad
+    assert w.hold_speed_kn[0, 0] == 6.0
+    assert w.state.u[0, 0] == kn_to_ms(6.0)
+    assert (w.goal[0, 0] == [2.0, 1.6]).all()
+    assert len(calls) == 5
     while len(calls) == 5:  # 0.28 nm at 6 kn: 34 steps, then it leaves and is asked again at once
         env.step(np.array([[0.0, 14.0]]))
         assert w.steps[0] < 45
-    assert 38 <= w.steps[0] <= 40 and not w.active[0, 0]
+    assert 38 <= w.steps[0] <= 40
+    assert not w.active[0, 0]
     env.step(np.array([[0.0, 14.0]]))
-    assert w.active[0, 0] and (w.pos[0, 0] == [3.0, -6.0]).all()
+    assert w.active[0, 0]
+    assert (w.pos[0, 0] == [3.0, -6.0]).all()
     env.step(np.array([[0.0, 14.0]]))  # opening and outside the OS's action area: it leaves
-    assert not w.active[0, 0] and all(i == 0 for _, i in calls)  # and the OS is never placed
+    assert not w.active[0, 0]
+    assert all(i == 0 for _, i in calls)  # and the OS is never placed

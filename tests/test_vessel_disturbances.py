@@ -45,7 +45,8 @@ def test_table2_values_become_the_weather_row():
     w = weather_array(Disturbances.table2(), n_envs=2, seed=0)[0]
     omega = 2 * math.pi / 8.0
     assert w[W_WAVE_A] == pytest.approx(0.18 / (2 * math.sqrt(2)))  # a² = Hs²/8: the sea's energy
-    assert w[W_WAVE_W] == pytest.approx(omega) and w[W_WAVE_K] == pytest.approx(omega**2 / G)
+    assert w[W_WAVE_W] == pytest.approx(omega)
+    assert w[W_WAVE_K] == pytest.approx(omega**2 / G)
     toward = math.radians(35.0 + 180.0)  # wind and waves come FROM 35°
     assert (w[W_WAVE_E], w[W_WAVE_N]) == pytest.approx((math.sin(toward), math.cos(toward)))
     assert (w[W_WIND_E], w[W_WIND_N]) == pytest.approx((0.33 * math.sin(toward), 0.33 * math.cos(toward)))
@@ -117,7 +118,8 @@ def test_wave_force_first_order_averages_out_and_drift_follows_the_waves():
         np.array(f)
         for f in zip(*(wave_force(t, cb, sb, 0.04, 0.06, 0.0, 852.0, 1434.0, 5027.0, 7.0, 3.66) for t in theta))
     )
-    assert np.abs([x.mean(), y.mean(), n.mean()]).max() < 1e-9 and np.abs(y).max() > 0
+    assert np.abs([x.mean(), y.mean(), n.mean()]).max() < 1e-9
+    assert np.abs(y).max() > 0
     fx, fy, fn = wave_force(1.0, cb, sb, 0.0, 0.06, 2.0, 852.0, 1434.0, 5027.0, 7.0, 3.66)
     f = 2.0 * (7.0 * abs(sb) + 3.66 * abs(cb))
     assert (fx, fy, fn) == pytest.approx((f * cb, f * sb, 0.0))
@@ -147,11 +149,13 @@ def test_small_hull_rides_the_long_wave():
 
 def test_short_waves_drift_the_hull_the_way_they_travel():
     s, _, _ = beam_on_in_waves(2.5, 0.5, 120.0)  # λ = 10 m: a good part reflected
-    assert s.y[0, 0] < -1.0 and abs(s.x[0, 0]) < abs(s.y[0, 0])  # from the north: to the south
+    assert s.y[0, 0] < -1.0
+    assert abs(s.x[0, 0]) < abs(s.y[0, 0])  # from the north: to the south
 
 
 def test_wave_phase_comes_from_the_seed():
     d = Disturbances.table2()
     assert np.array_equal(weather_array(d, 4, seed=9), weather_array(d, 4, seed=9))
     phases = weather_array(d, 4, seed=9)[:, W_WAVE_PHASE]
-    assert len(set(phases)) == 4 and not np.array_equal(phases, weather_array(d, 4, seed=10)[:, W_WAVE_PHASE])
+    assert len(set(phases)) == 4
+    assert not np.array_equal(phases, weather_array(d, 4, seed=10)[:, W_WAVE_PHASE])

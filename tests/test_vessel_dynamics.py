@@ -41,7 +41,8 @@ def test_substeps_never_exceed_half_a_second():
     assert substeps(5.0) == (20, 0.25)
     assert substeps(5.0, 0.5) == (10, 0.5)
     n, h = substeps(1.2, 0.5)
-    assert n == 3 and h == pytest.approx(0.4)
+    assert n == 3
+    assert h == pytest.approx(0.4)
     assert substeps(0.05, 0.05) == (1, 0.05)
 
 
@@ -59,10 +60,13 @@ def test_frames_starboard_is_clockwise():
     """Heading north, starboard is east: sway v > 0 moves the ship east; starboard rudder turns it clockwise."""
     s = ShipState.create(1, 1, v=1.0)
     step(s, P, 0.0, 0.0, 0.0, 0.5)
-    assert s.x[0, 0] > 0 and abs(s.y[0, 0]) < 1e-3
+    assert s.x[0, 0] > 0
+    assert abs(s.y[0, 0]) < 1e-3
     s = ShipState.create(1, 1, u=U14)
     step(s, P, math.radians(25), U14, 0.0, 5.0)
-    assert s.psi[0, 0] > 0 and s.r[0, 0] > 0 and s.x[0, 0] > 0
+    assert s.psi[0, 0] > 0
+    assert s.r[0, 0] > 0
+    assert s.x[0, 0] > 0
 
 
 def test_steady_speed_under_constant_thrust_solves_the_damping_law():
@@ -88,7 +92,8 @@ def test_speed_loop_holds_a_commanded_speed_without_steady_error():
     s = run(ShipState.create(1, 1), P, 0.0, U14, 200.0)
     assert s.u[0, 0] == pytest.approx(U14, abs=1e-6)
     s = run(ShipState.create(1, 1, u=U14), P, 0.0, U14, 20.0)  # created in equilibrium: stays there
-    assert s.u[0, 0] == pytest.approx(U14, abs=1e-12) and s.speed_int[0, 0] == pytest.approx(0.0, abs=1e-12)
+    assert s.u[0, 0] == pytest.approx(U14, abs=1e-12)
+    assert s.speed_int[0, 0] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_zero_thrust_speed_decays_monotonically_as_the_closed_form():
@@ -97,7 +102,8 @@ def test_zero_thrust_speed_decays_monotonically_as_the_closed_form():
     vt = variant(propulsion={"astern_fraction": 0.0})
     track = run(ShipState.create(1, 1, u=VT.max_speed_ms), vessel_params(vt), 0.0, 0.0, 100.0, dt=0.5, record=True)
     u = track[:, 0, 0, 3]
-    assert np.all(np.diff(u) < 0) and np.all(u > 0)
+    assert np.all(np.diff(u) < 0)
+    assert np.all(u > 0)
     a, b = VT.damping.X_u, VT.damping.X_uu
     m11 = VT.mass_kg - VT.added_mass.X_udot
     t = 0.5 * np.arange(1, len(u) + 1)
@@ -107,15 +113,19 @@ def test_zero_thrust_speed_decays_monotonically_as_the_closed_form():
 
 def test_zero_speed_has_no_singularity():
     s = run(ShipState.create(1, 1), P, math.radians(25), 0.0, 30.0)  # at rest, full rudder, no speed command
-    assert np.all(s.data[..., :7] == 0.0) and s.delta[0, 0] == pytest.approx(math.radians(25))
+    assert np.all(s.data[..., :7] == 0.0)
+    assert s.delta[0, 0] == pytest.approx(math.radians(25))
     s = run(ShipState.create(1, 1), P, math.radians(25), 20 * KN, 30.0)  # from rest: the slipstream steers
-    assert np.all(np.isfinite(s.data)) and s.r[0, 0] > 0
+    assert np.all(np.isfinite(s.data))
+    assert s.r[0, 0] > 0
 
 
 def test_zero_rudder_in_still_water_keeps_the_heading():
     psi = math.radians(37.0)
     s = run(ShipState.create(1, 1, psi=psi, u=U14), P, 0.0, 20 * KN, 200.0)
-    assert s.psi[0, 0] == psi and s.v[0, 0] == 0.0 and s.r[0, 0] == 0.0
+    assert s.psi[0, 0] == psi
+    assert s.v[0, 0] == 0.0
+    assert s.r[0, 0] == 0.0
     assert math.atan2(s.x[0, 0], s.y[0, 0]) == pytest.approx(psi, abs=1e-12)
 
 
@@ -124,7 +134,8 @@ def test_straight_line_stable(speed_kn):
     """A yaw disturbance dies out with the rudder amidships: the hull is directionally stable at 3 to 20 kn."""
     u0 = speed_kn * KN
     s = run(ShipState.create(1, 1, u=u0, r=0.1), P, 0.0, u0, 60.0)
-    assert abs(s.r[0, 0]) < 1e-4 and abs(s.v[0, 0]) < 1e-4
+    assert abs(s.r[0, 0]) < 1e-4
+    assert abs(s.v[0, 0]) < 1e-4
 
 
 @pytest.mark.parametrize("speed_kn", [3.0, 14.0, 20.0])
@@ -143,7 +154,8 @@ def test_heading_wraps_to_minus_pi_pi():
     psi = track[:, 0, 0, 2]
     assert np.all((psi >= -math.pi) & (psi < math.pi))
     turn = np.diff(np.unwrap(psi))
-    assert np.all(turn > 0) and np.unwrap(psi)[-1] - psi[0] > 4 * math.pi  # turned, continuously, past 720°
+    assert np.all(turn > 0)
+    assert np.unwrap(psi)[-1] - psi[0] > 4 * math.pi  # turned, continuously, past 720°
 
 
 def test_rudder_servo_is_rate_limited_and_clipped():
@@ -245,4 +257,5 @@ def test_stays_bounded_over_the_operating_envelope():
         speed = rng.uniform(0, VT.max_speed_ms, (1, 64)) * (rng.random((1, 64)) > 0.2)
         step(s, params, rudder, speed, 5.0 * k, 5.0)
         assert np.all(np.isfinite(s.data))
-        assert np.all(np.abs(s.u) <= VT.max_speed_ms + 1e-3) and np.all(np.abs(s.r) < 1.0)
+        assert np.all(np.abs(s.u) <= VT.max_speed_ms + 1e-3)
+        assert np.all(np.abs(s.r) < 1.0)

@@ -24,7 +24,8 @@ def report():
 def test_turning_circle_geometry(report):
     for tc in report.turning:
         assert 0 < tc.transfer_m < tc.tactical_diameter_m
-        assert 0 < tc.advance_m and 0 < tc.steady_radius_m < tc.tactical_diameter_m
+        assert 0 < tc.advance_m
+        assert 0 < tc.steady_radius_m < tc.tactical_diameter_m
         assert tc.steady_speed_kn < tc.speed_kn  # a hard turn costs speed
 
 
@@ -39,7 +40,8 @@ def test_zigzag_and_stopping_trends(report):
     for s in (14.0, 20.0):
         assert 0 < first[(s, 10.0)] < first[(s, 20.0)]
     for z in report.zigzags:
-        assert all(o > 0 for o in z.overshoots_deg) and len(z.overshoots_deg) == 4
+        assert all(o > 0 for o in z.overshoots_deg)
+        assert len(z.overshoots_deg) == 4
     reach = {st.speed_kn: st.track_reach_m for st in report.stops}
     assert 0 < reach[14.0] < reach[20.0]
 
@@ -53,14 +55,16 @@ def test_overshoot_limits_follow_msc_137():
 def test_usv7m_meets_the_imo_reference(report):
     """docs/model.md states that usv7m meets every MSC.137(76) criterion it is measured against."""
     judged = [c for c in report.criteria() if c.limit is not None]
-    assert len(judged) == 14 and all(c.meets for c in judged)
+    assert len(judged) == 14
+    assert all(c.meets for c in judged)
 
 
 def test_trial_command_prints_table_json_and_plot(tmp_path):
     runner = CliRunner()
     result = runner.invoke(vessel, ["trial", "usv7m"])
     assert result.exit_code == 0, result.output
-    assert "tactical diameter" in result.output and "MSC.137(76)" in result.output
+    assert "tactical diameter" in result.output
+    assert "MSC.137(76)" in result.output
     png = tmp_path / "trials.png"
     result = runner.invoke(vessel, ["trial", "usv7m", "--json", "--plot", str(png)])
     assert result.exit_code == 0, result.output
@@ -73,7 +77,8 @@ def test_trial_command_prints_table_json_and_plot(tmp_path):
 
 def test_trial_command_unknown_type():
     result = CliRunner().invoke(vessel, ["trial", "nosuchboat"])
-    assert isinstance(result.exception, InputError) and "usv7m" in str(result.exception)
+    assert isinstance(result.exception, InputError)
+    assert "usv7m" in str(result.exception)
 
 
 def test_bench_reports_dynamics_throughput():

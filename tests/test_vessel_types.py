@@ -111,10 +111,12 @@ def test_yaml_syntax_error_gives_the_line(tmp_path):
     path.write_text("name: x\nlength_m: [7.0\nbeam_m: 3\n")
     with pytest.raises(InputError) as e:
         load_vessel_file(path)
-    assert e.value.file == str(path) and e.value.line is not None
+    assert e.value.file == str(path)
+    assert e.value.line is not None
 
 
 def test_unknown_type_lists_the_known_ones():
     with pytest.raises(InputError) as e:
         load_vessel_type("supertanker")
-    assert "supertanker" in e.value.problem and "usv7m" in e.value.problem
+    assert "supertanker" in e.value.problem
+    assert "usv7m" in e.value.problem
