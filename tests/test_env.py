@@ -10,7 +10,7 @@ from pettingzoo.test import api_test, parallel_api_test
 from pettingzoo.utils.conversions import parallel_to_aec
 
 import marine_marl
-from marine_marl.env import MarineGymEnv, World
+from marine_marl.env import MarineGymEnv, MarineParallelEnv, World
 from marine_marl.errors import InputError
 from marine_marl.scenario import load_scenario, load_scenario_text
 from marine_marl.sensing.encounter import Compliance, Encounter
@@ -344,3 +344,11 @@ def test_run_command_takes_an_env_file(tmp_path):
     assert res.exit_code == 0, res.output
     rows = [r for r in csv.DictReader(open(out / "trajectory.csv")) if r["ship"] == "os"]
     assert float(rows[1]["speed_cmd"]) == 10.0  # the first command, far from the TS: the free speed of the file
+
+
+def test_the_parallel_envs_doc_card_has_a_version_history_entry_for_its_version():
+    from marine_marl.env import parallel
+
+    version = MarineParallelEnv.metadata["name"].rpartition("_")[2]  # marine_marl_v0 -> v0
+    history = parallel.__doc__.split("Version history")[1]
+    assert f"\n- {version}:" in history

@@ -2,16 +2,18 @@
 
 A controller is named by a string in scenario files and on the command line: a scripted one by its name, or
 ``policy:PATH`` for a trained checkpoint; ``external`` marks a ship that the caller must drive every step. A scripted
-one takes settings (``controller: {name: dwa, horizon_s: 90, autopilot: {lambda_: 20}}`` in a scenario file): the
+one takes settings (``controller: {name: dwa, horizon_s: 90, autopilot: {lambda_: 0.4}}`` in a scenario file): the
 fields of its own config at the top, the other configs its constructor takes by their parameter names.
 """
 
 from __future__ import annotations
 
+import json
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
 from pydantic import BaseModel, ValidationError
 
 from marine_marl.controllers.apf import Apf
@@ -109,3 +111,26 @@ def make_controller(
     if spec not in SCRIPTED:
         raise ValueError(f"{spec!r} is not a scripted controller; scripted: {', '.join(SCRIPTED)}")
     return SCRIPTED[spec](vessels, **controller_kwargs(spec, settings or {}))
+
+
+def make_controllers(
+    ships: Sequence[Sequence], driven: np.ndarray, vessels, layout_for: Callable, base_dirs: Sequence[Path]
+) -> list[tuple[Controller, np.ndarray]]:
+    """One controller per name and settings among the ``driven`` (B, N) ships of ``ships`` (B rows of N scenario
+    ships, ``controller_name`` and ``controller_settings`` each), with the (B, N) mask of the ships it drives; a
+    policy's relative path is read from its environment's ``base_dirs[b]``."""
+    keys = np.array([[_key(s) for s in row] for row in ships])
+    built = []
+    for key in np.unique(keys[driven]):
+        mask = driven & (keys == key)
+        b, i = np.argwhere(mask)[0]
+        ship = ships[b][i]
+        controller = make_controller(ship.controller_name, vessels, layout_for, base_dirs[b], ship.controller_settings)
+        built.append((controller, mask))
+    return built
+
+
+def _key(ship) -> str:
+    """Ships of one key share a controller: its name, and its settings when it has any."""
+    settings = ship.controller_settings
+    return ship.controller_name + (json.dumps(settings, sort_keys=True) if settings else "")

@@ -3,6 +3,26 @@
 Every ship is an agent, named by its scenario id. Each step the caller gives actions for the agents it drives; every
 other live agent runs its scenario controller (an ``external`` one must be given an action). Agents that end leave
 ``env.agents``; actions for ended agents are ignored.
+
+- Import: ``marine_marl.parallel_env(scenario, render_mode=None, **env_overrides)``.
+- Agents: the scenario's ship ids (``os``, ``ts1``, ...); each ends on its own (goal, collision, grounding, step cap).
+- Action space: ``Box([-δ_max, 0], [δ_max, v_max])``, [rudder deg (+ starboard), speed kn], by the ship's vessel type
+  (Eq. 17).
+- Observation space: ``Box`` of Eq. 14-16, 37 radar lengths (nm) then [δ deg, v kn, ψ error deg, d nm, D]: 42
+  numbers; 153 with ``contacts=True`` (per radar line the ship it sees and its relative velocity).
+- Rewards: Eq. 23, the sum of Eq. 18-22's terms; ``infos[agent]["reward_terms"]`` gives each.
+- Infos: ``outcome``, ``in_action_area``, ``immediate_danger``, ``encounters`` (each TS in the action area: its
+  encounter type and the step's COLREGs verdict).
+- Arguments: ``scenario``, a Scenario or the path of a scenario file; ``render_mode``, ``rgb_array`` or ``human``;
+  EnvConfig fields as keyword overrides (``marine-marl config show --env`` lists them).
+
+Version history (``metadata["name"]``):
+
+- v0: the paper's observation and [rudder, speed] actions. Added within v0, each a setting: radar contacts
+  (``contacts``), voyage plans (``waypoints_in_sight``), encounters judged by the course
+  (``encounter.course_window_s``), the stand-on speed hold (``speed_authority``), the transit autopilot of
+  ``policy:PATH`` ships (``transit_autopilot``; a caller-driven ship keeps its rudder), controller settings in
+  scenario files.
 """
 
 from __future__ import annotations

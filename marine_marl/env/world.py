@@ -12,13 +12,12 @@ training waters change how episodes go through ``WorldHooks`` (``hooks``), given
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from marine_marl.controllers import EXTERNAL, make_controller
+from marine_marl.controllers import EXTERNAL, make_controllers
 from marine_marl.controllers.base import ShipView
 from marine_marl.env import events, observation, route
 from marine_marl.env.commands import TransitAutopilot, authorised_speed
@@ -53,12 +52,6 @@ class StepResult:
     reset: np.ndarray  # (B,) bool: restarted this step (autoreset); obs is the new episode's first
 
 
-def _controller_key(ship) -> str:
-    """The ships of one controller key share one controller: its name, and its settings when it has any."""
-    settings = ship.controller_settings
-    return ship.controller_name + (json.dumps(settings, sort_keys=True) if settings else "")
-
-
 class World:
     """B environments of up to N ships each. ``scenarios`` gives each environment's scenario; ``hooks`` the training
     waters' protocol (``WorldHooks``: new goals on arrival, traffic, fresh placements), none by default."""
@@ -88,14 +81,9 @@ class World:
             raise InputError("scenarios batched together must share dt_s")
 
         # charts: one segment grid per distinct chart, each environment naming its own
-        charts, self.chart_id = [], np.zeros(B, np.int64)
-        for b, sc in enumerate(self.scenarios):
-            chart = sc.chart()
-            if all(c is not chart for c in charts):
-                charts.append(chart)
-            self.chart_id[b] = next(k for k, c in enumerate(charts) if c is chart)
-        self.charts = charts
-        self.grid = SegmentGrid.concat([c.segment_grid(cfg.segment_cell_nm) for c in charts])
+        self.grid, self.chart_id, self.charts = SegmentGrid.of_charts(
+            [sc.chart() for sc in self.scenarios], cfg.segment_cell_nm
+        )
 
         # ships, padded to N; a padded slot copies the env's first ship and is never active
         self.ids = [[s.id for s in sc.ships] for sc in self.scenarios]
@@ -121,20 +109,15 @@ class World:
         self.is_own = np.zeros((B, N), bool)
         self.is_own[np.arange(B), self.own] = True
 
-        # controllers, one per name, each driving the ships that name it
-        controller_of = np.array([[_controller_key(s) for s in row] for row in ships])
-        self.external = self.real & (controller_of == EXTERNAL)
-        self.controllers = []
+        # controllers, one per name and settings, each driving the ships that name it
+        self.external = self.real & np.array([[s.controller_name == EXTERNAL for s in row] for row in ships])
+        base_dirs = [sc.base_dir for sc in self.scenarios]
+        self.controllers = make_controllers(
+            ships, self.real & ~self.external, self.vessels, self._layout_for, base_dirs
+        )
         self.learned = np.zeros((B, N), bool)  # ships driven by a trained policy
         self._view_contacts = cfg.contacts  # a policy trained with the radar contacts sees them too
-        for key in np.unique(controller_of[self.real & ~self.external]):
-            mask = self.real & (controller_of == key)
-            b, i = np.argwhere(mask)[0]
-            ship, base_dir = ships[b][i], self.scenarios[b].base_dir
-            controller = make_controller(
-                ship.controller_name, self.vessels, self._layout_for, base_dir, ship.controller_settings
-            )
-            self.controllers.append((controller, mask))
+        for controller, mask in self.controllers:
             if controller.learned:
                 self.learned |= mask
                 self._view_contacts |= controller.contacts

@@ -14,6 +14,7 @@ by cell, so small cells (few segments per bucket) cost little where there is not
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numba
@@ -92,6 +93,17 @@ class SegmentGrid:
             cell_clearance=_chessboard_clearance(counts.reshape(ny, nx) > 0).ravel(),
             segments=seg,
         )
+
+    @classmethod
+    def of_charts(cls, charts: Sequence, cell_nm: float) -> tuple[SegmentGrid, np.ndarray, list]:
+        """One grid of the distinct charts (by identity) among ``charts``, one per environment: the grid, each
+        environment's chart id in it, and the distinct charts in chart-id order."""
+        distinct, chart_id = [], np.zeros(len(charts), np.int64)
+        for b, chart in enumerate(charts):
+            if all(c is not chart for c in distinct):
+                distinct.append(chart)
+            chart_id[b] = next(k for k, c in enumerate(distinct) if c is chart)
+        return cls.concat([c.segment_grid(cell_nm) for c in distinct]), chart_id, distinct
 
     @classmethod
     def concat(cls, grids: list[SegmentGrid]) -> SegmentGrid:

@@ -50,8 +50,8 @@ class Ship(_Strict):
     controller: str | dict[str, Any] = Field(
         "constant",
         description="constant, waypoints, colregs, dwa, apf, vo, external, or policy:PATH; a scripted one with "
-        "settings as a mapping, e.g. {name: dwa, horizon_s: 90, autopilot: {lambda_: 20}} (marine-marl scenario "
-        "controllers lists them).",
+        "settings as a mapping, e.g. {name: dwa, horizon_s: 90, autopilot: {lambda_: 0.4}} (marine-marl config "
+        "show --controller NAME lists them).",
     )
 
     @property
