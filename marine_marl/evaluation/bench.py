@@ -12,6 +12,15 @@ import time
 
 import numpy as np
 
+from marine_marl.env import World, parallel_env
+from marine_marl.env.training import TrainingWatersConfig, training_env
+from marine_marl.learning.bench import bench_learner
+from marine_marl.learning.ppo import PPO, PPOConfig
+from marine_marl.scenario import load_scenario
+from marine_marl.vessel import load_vessel_type
+from marine_marl.vessel.disturbances import Disturbances
+from marine_marl.vessel.dynamics import MAX_SUBSTEP_S, ShipState, step, substeps, vessel_params, weather_array
+
 DECISION_DT_S = 5.0  # the paper's decision interval (docs/model.md, "Frames, units and time")
 DYNAMICS_TARGET_US = 10.0  # per ship per decision step, at 1,024 ships (issue 3)
 
@@ -41,17 +50,6 @@ def _stepper(step, state, params, rudder, speed, weather):
 
 def bench_dynamics(min_time_s: float = 2.0) -> list[dict]:
     """One 5 s decision step (all substeps) for 1 ship and for 1,024 ships at once, still water and Table 2 weather."""
-    from marine_marl.vessel import load_vessel_type
-    from marine_marl.vessel.disturbances import Disturbances
-    from marine_marl.vessel.dynamics import (
-        MAX_SUBSTEP_S,
-        ShipState,
-        step,
-        substeps,
-        vessel_params,
-        weather_array,
-    )
-
     vt = load_vessel_type("usv7m")
     n_sub, _ = substeps(DECISION_DT_S)
     rows = []
@@ -116,9 +114,6 @@ def bench_env(min_time_s: float = 2.0) -> list[dict]:
     autoreset)."""
     from pathlib import Path
 
-    from marine_marl.env import World, parallel_env
-    from marine_marl.scenario import load_scenario
-
     sc = load_scenario(Path(__file__).resolve().parents[2] / ENV_SCENARIO)
     rng = np.random.default_rng(0)
     low, high = np.array([-25.0, 0.0]), np.array([25.0, 20.0])
@@ -177,8 +172,6 @@ TRAIN_TARGET = 10_000  # env steps/s, end-to-end PPO-GRU training (issue 5)
 def bench_train(min_time_s: float = 2.0) -> list[dict]:
     """End-to-end PPO-GRU training on the training waters (256 generated waters, 1-6 scripted TSs each): rollouts and
     updates together, env steps per second over whole iterations after a warm-up one."""
-    from marine_marl.env.training import TrainingWatersConfig, training_env
-    from marine_marl.learning.ppo import PPO, PPOConfig
 
     env = training_env(TrainingWatersConfig(), seed=0)
     ppo = PPO(env, PPOConfig(torso="gru"), seed=0)
@@ -205,8 +198,6 @@ def bench_train(min_time_s: float = 2.0) -> list[dict]:
 
 
 def bench_learner_only(min_time_s: float = 2.0) -> list[dict]:
-    from marine_marl.learning.bench import bench_learner
-
     return bench_learner(min_time_s)
 
 

@@ -14,6 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
+from marine_marl.env.config import EnvConfig
+from marine_marl.errors import InputError
+from marine_marl.evaluation.batch import run_batch
+from marine_marl.scenario import load_scenario
+
 # Table 7's algorithms and VO, each as the own ship's controller
 ALGORITHMS = {
     "ddpg": "policy:policies/ddpg.pt",
@@ -45,9 +50,6 @@ PAPER_TABLE7 = {
 
 def _job(args) -> list[dict]:
     algo, controller, paths, root, env = args
-    from marine_marl.env.config import EnvConfig
-    from marine_marl.evaluation.batch import run_batch
-    from marine_marl.scenario import load_scenario
 
     spec = controller
     if spec.startswith("policy:") and not Path(spec[7:]).is_absolute():
@@ -71,9 +73,6 @@ def run_benchmark(
     """Every algorithm on every scenario, in an env of ``config`` (an EnvConfig; None: the defaults); returns all
     episode records (finished jobs are read back, not rerun: OUT/env.json records the config they ran under, and
     another config in the same OUT is an error)."""
-    from marine_marl.env.config import EnvConfig
-    from marine_marl.errors import InputError
-    from marine_marl.scenario import load_scenario
 
     out = Path(out_dir)
     (out / "episodes").mkdir(parents=True, exist_ok=True)

@@ -18,6 +18,8 @@ from pydantic import BaseModel, ValidationError
 
 from marine_marl.errors import InputError
 from marine_marl.layout import Layout, check_layout, has_contacts, radar_dims
+from marine_marl.learning.ddpg import Actor, DDPGConfig
+from marine_marl.learning.ppo import ActorCritic, PPOConfig
 from marine_marl.learning.vec_env import unit_to_box
 
 FORMAT = "marine_marl.checkpoint.v1"
@@ -76,9 +78,6 @@ def load_checkpoint(path, expect: Layout | None = None) -> dict:
 def make_config(algo: str, overrides: dict | None):
     """The algorithm's config (``PPOConfig`` or ``DDPGConfig``) with ``overrides``; InputError at the setting's key
     for an unknown setting, a bad value or a torso the name contradicts."""
-    from marine_marl.learning.ddpg import DDPGConfig
-    from marine_marl.learning.ppo import PPOConfig
-
     if algo not in ALGOS:
         raise InputError(f"unknown algorithm {algo!r}; use one of {', '.join(ALGOS)}", key="algo")
     if overrides is not None and not isinstance(overrides, dict):
@@ -135,11 +134,7 @@ def saved_config(ck: dict, file):
 def build_net(algo: str, cfg, layout: Layout) -> torch.nn.Module:
     """The acting network of ``algo`` for ``layout`` and its config ``cfg``, untrained."""
     if algo == "ddpg":
-        from marine_marl.learning.ddpg import Actor
-
         return Actor(layout.obs_low, layout.obs_high, layout.act_dim, cfg, radar_dims(layout.name))
-    from marine_marl.learning.ppo import ActorCritic
-
     return ActorCritic(layout.obs_low, layout.obs_high, layout.act_dim, cfg, radar_dims(layout.name))
 
 
