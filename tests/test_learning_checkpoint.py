@@ -165,3 +165,18 @@ def test_a_config_setting_this_version_does_not_know_is_a_clear_error(tmp_path):
     assert e.value.file == str(path)
     assert e.value.key == "config.burn_in"
     assert "another version" in e.value.problem
+
+
+@pytest.mark.parametrize("setting, value", [("norm_adv", True), ("norm_reward", True), ("ent_coef", 0.0)])
+def test_a_retired_setting_at_its_fixed_value_loads_and_at_another_is_refused(tmp_path, setting, value):
+    env = PointGoalVecEnv(2)
+    learner = PPO(env, PPOConfig(torso="mlp", n_steps=4, minibatches=1), seed=0)
+    for saved, loads in ((value, True), (not value if isinstance(value, bool) else 0.01, False)):
+        path = tmp_path / f"{setting}_{saved}.pt"
+        config = {**learner.cfg.model_dump(), setting: saved}
+        save_checkpoint(path, "ppo-mlp", config, Layout.of(env), learner.net.state_dict())
+        if loads:
+            assert Policy.load(path, expect=Layout.of(env)).act(np.zeros((1, env.obs_dim), np.float32)).shape == (1, 2)
+        else:
+            with pytest.raises(InputError, match=f"config.{setting}"):
+                Policy.load(path, expect=Layout.of(env))

@@ -118,11 +118,16 @@ def _is_model(cls) -> bool:
     return isinstance(cls, type) and issubclass(cls, BaseModel)
 
 
+# Settings that every recipe left at these values, since removed; older checkpoints still carry them.
+RETIRED_SETTINGS = {"norm_adv": True, "norm_reward": True, "ent_coef": 0.0}
+
+
 def saved_config(ck: dict, file):
     """The config a loaded checkpoint was trained with; InputError naming ``file`` and ``config.<setting>`` for a
     setting this version does not know (a checkpoint written by another version)."""
+    config = {k: v for k, v in ck["config"].items() if not (k in RETIRED_SETTINGS and v == RETIRED_SETTINGS[k])}
     try:
-        return make_config(ck["algo"], ck["config"])
+        return make_config(ck["algo"], config)
     except InputError as e:
         raise InputError(
             f"{e.problem} (written by another version of marine-marl? retrain it)",

@@ -48,9 +48,6 @@ class DDPGConfig(BaseModel):
         ge=1,
         description="Gradient updates per iteration: 16 x 256 samples, each transition replayed about 4 times.",
     )
-    norm_reward: bool = Field(
-        True, description="Rewards divided by the running std of the discounted return, as for PPO."
-    )
     threads: int = Field(2, ge=1, description="torch.set_num_threads.")
 
 
@@ -153,7 +150,7 @@ class DDPG:
         sums = dict.fromkeys(("actor_loss", "critic_loss", "q_mean"), float("nan"))
         if self.env_steps >= cfg.learning_starts and self.buffer.size >= cfg.batch_size:
             sums = dict.fromkeys(sums, 0.0)
-            scale = 1.0 / self.rewards.std if cfg.norm_reward else 1.0
+            scale = 1.0 / self.rewards.std  # the running std of the discounted return, as for PPO
             for _ in range(cfg.updates_per_iteration):
                 obs, u, reward, next_obs, term = self.buffer.sample(cfg.batch_size, self.rng)
                 with torch.no_grad():

@@ -70,15 +70,12 @@ class PPOConfig(BaseModel):
         description='The recurrent state an episode starts from is a learnt vector, not zeros (docs/model.md, "Learnt '
         'initial state").',
     )
-    ent_coef: float = Field(0.0, description="Weight of the entropy bonus in the loss.")
     bound_coef: float = Field(
         0.0,
         description="Weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md).",
     )
     vf_coef: float = Field(0.5, description="Weight of the value loss.")
     max_grad_norm: float = Field(0.5, gt=0.0, description="Gradients are clipped to this global norm.")
-    norm_adv: bool = Field(True, description="Advantages standardised per minibatch.")
-    norm_reward: bool = Field(True, description="Rewards divided by the running std of the discounted return.")
     threads: int = Field(2, ge=1, description="torch.set_num_threads.")
 
     @field_validator("lr_anneal_steps")
@@ -272,7 +269,7 @@ class Rollout:
     actions: torch.Tensor  # (T, B, act_dim) unclipped Gaussian samples, [-1, 1] units
     logprobs: torch.Tensor  # (T, B)
     values: torch.Tensor  # (T + 1, B)
-    rewards: torch.Tensor  # (T, B), scaled when norm_reward
+    rewards: torch.Tensor  # (T, B), scaled by the running std of the discounted return
     terminated: torch.Tensor  # (T, B) bool
     truncated: torch.Tensor  # (T, B) bool
     valid: torch.Tensor  # (T, B) bool: not a restart step
@@ -336,8 +333,7 @@ class PPO:
                 self.starts = torch.tensor(restarted, dtype=torch.bool)  # zero the state before the next obs
             # Bootstrap on the next observation; the state is not advanced (the next rollout processes it again).
             ro.values[T] = self.net(self.obs[None], self.state, self.starts[None])[1][0]
-        if self.cfg.norm_reward:
-            ro.rewards /= self.rewards.std
+        ro.rewards /= self.rewards.std  # scaled by the running std of the discounted return
         self.env_steps += T * B
         return ro
 
@@ -371,15 +367,14 @@ class PPO:
                 mask = ro.valid[:, envs]
                 m, n = mask.float(), mask.sum().clamp(min=1)
                 a = adv[:, envs]
-                if cfg.norm_adv:
-                    a = (a - a[mask].mean()) / (a[mask].std() + 1e-8)
+                a = (a - a[mask].mean()) / (a[mask].std() + 1e-8)  # standardised per minibatch
                 log_ratio = logp - ro.logprobs[:, envs]
                 ratio = log_ratio.exp()
                 clipped = ratio.clamp(1 - cfg.clip_coef, 1 + cfg.clip_coef)
                 policy_loss = (torch.max(-a * ratio, -a * clipped) * m).sum() / n  # Eq. 9, as a loss
                 value_loss = (0.5 * (value - returns[:, envs]) ** 2 * m).sum() / n
                 bound_loss = (action_bound(mean) * m).sum() / n
-                loss = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy + cfg.bound_coef * bound_loss
+                loss = policy_loss + cfg.vf_coef * value_loss + cfg.bound_coef * bound_loss
                 self.optimizer.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(self.net.parameters(), cfg.max_grad_norm)
