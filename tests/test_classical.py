@@ -31,7 +31,8 @@ def _own_steps(ep):
 
 @pytest.mark.parametrize("name", BASELINES)
 def test_registered(name):
-    assert name in CONTROLLER_NAMES and controller_problem(name) is None
+    assert name in CONTROLLER_NAMES
+    assert controller_problem(name) is None
     assert make_controller(name, np.array([["usv7m"]])).name == name
 
 
@@ -79,4 +80,5 @@ def test_land_lines_leave_out_ship_echoes_and_free_run_sees_land_ahead():
     assert np.isinf(land[0, 0, east])
     assert land[0, 0, 0] == pytest.approx(1.4, abs=0.01)  # the island, dead ahead
     run = free_run(land, np.arange(37) * (2 * np.pi / 37), np.radians([[[0.0, 90.0]]]), 0.2)
-    assert run[0, 0, 0] == pytest.approx(1.4, abs=0.01) and np.isinf(run[0, 0, 1])
+    assert run[0, 0, 0] == pytest.approx(1.4, abs=0.01)
+    assert np.isinf(run[0, 0, 1])

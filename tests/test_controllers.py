@@ -40,7 +40,8 @@ def test_colregs_alters_to_starboard_when_giving_way(name):
 def test_head_on_passes_port_to_port():
     w, _, _, _ = _run("table3_head_on", 250)
     # after the TS has passed, the OS is on the TS's east side: both kept the other on their port hand
-    assert w.pos[0, 0, 1] > w.pos[0, 1, 1] and w.pos[0, 0, 0] > w.pos[0, 1, 0]
+    assert w.pos[0, 0, 1] > w.pos[0, 1, 1]
+    assert w.pos[0, 0, 0] > w.pos[0, 1, 0]
 
 
 def test_crossing_give_way_passes_astern():
@@ -51,7 +52,8 @@ def test_crossing_give_way_passes_astern():
         w.step()
         if w.pos[0, 0, 1] >= w.pos[0, 1, 1]:  # the OS crosses the TS's track (y = 0, TS heading west)
             crossed = w.pos[0, 0, 0] - w.pos[0, 1, 0]
-    assert crossed is not None and crossed > 0.0  # east of the westbound TS: astern of it
+    assert crossed is not None
+    assert crossed > 0.0  # east of the westbound TS: astern of it
 
 
 def test_colregs_stands_on_until_danger():
@@ -89,4 +91,5 @@ def test_waypoints_follow_the_route():
         w.step()
         passed.append((np.hypot(*(w.pos[0, 0] - [0, 1])) < 0.25, np.hypot(*(w.pos[0, 0] - [1, 1])) < 0.25))
     assert w.outcome[0, 0] == 1  # reached the goal
-    assert any(p[0] for p in passed) and any(p[1] for p in passed)  # by way of both waypoints
+    assert any(p[0] for p in passed)  # by way of the first waypoint
+    assert any(p[1] for p in passed)  # and of the second

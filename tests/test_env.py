@@ -49,7 +49,8 @@ def _episode(seed, scenario="table5_quanzhou.yaml"):
 
 def test_same_seed_same_episode_bit_for_bit():
     a, b = _episode(3), _episode(3)
-    assert a.shape == b.shape and a.shape[0] > 10
+    assert a.shape == b.shape
+    assert a.shape[0] > 10
     assert np.array_equal(a, b)
 
 
@@ -143,12 +144,15 @@ def test_radar_contacts_give_the_ts_velocity_along_and_across_its_line(ts_headin
     env = marine_marl.parallel_env(sc, contacts=True)
     obs = env.reset(seed=0)[0]["os"]
     n = env.world.n_lines
-    assert obs.shape == (n + 5 + 3 * n,) and env.observation_space("os").contains(obs)
+    assert obs.shape == (n + 5 + 3 * n,)
+    assert env.observation_space("os").contains(obs)
     np.testing.assert_array_equal(obs[: n + 5], env.world.observations(contacts=False)[0, 0].astype(obs.dtype))
     flag, closing, across = obs[n + 5 :].reshape(3, n)
     assert flag.tolist() == [1.0] + [0.0] * (n - 1)  # line 0 alone sees the TS; the others see nothing
-    assert closing[0] == pytest.approx(want_closing, abs=1e-3) and across[0] == pytest.approx(want_across, abs=1e-3)
-    assert not closing[1:].any() and not across[1:].any()
+    assert closing[0] == pytest.approx(want_closing, abs=1e-3)
+    assert across[0] == pytest.approx(want_across, abs=1e-3)
+    assert not closing[1:].any()
+    assert not across[1:].any()
     assert env.world.layout().name == "marine_marl.obs.v1+contacts:37"
 
 
@@ -183,7 +187,9 @@ def test_a_ship_yawing_about_her_course_keeps_it(window_s):
         heading.append(np.degrees(env.world.heading[0, 0]) % 360.0)
         if env.world.enc_state.encounter[0, 0, 1] == Encounter.CROSSING_STAND_ON:
             judged.append(env.world.report.compliance[0, 0, 1])
-    assert min(heading[-10:]) < 170.0 and max(heading[-10:]) > 190.0 and len(judged) > 20
+    assert min(heading[-10:]) < 170.0
+    assert max(heading[-10:]) > 190.0
+    assert len(judged) > 20
     violations = sum(c == Compliance.VIOLATION for c in judged)
     assert (violations == 0) if window_s else (violations >= len(judged) // 3)
 
@@ -211,7 +217,8 @@ def test_goal_ends_the_agent_with_the_goal_reward():
     while env.agents:
         _, rew, term, _, infos = env.step({})
         total += rew["os"]
-    assert term["os"] and infos["os"]["outcome"] == "goal"
+    assert term["os"]
+    assert infos["os"]["outcome"] == "goal"
     assert infos["os"]["reward_terms"]["ending"] == 5000.0
 
 
@@ -267,7 +274,10 @@ def test_rgb_render():
     env.reset(seed=0)
     env.step({})
     img = env.render()
-    assert img.ndim == 3 and img.shape[2] == 3 and img.dtype == np.uint8 and img.std() > 0
+    assert img.ndim == 3
+    assert img.shape[2] == 3
+    assert img.dtype == np.uint8
+    assert img.std() > 0
     env.close()
 
 
@@ -283,13 +293,18 @@ def test_autoreset_restarts_an_ended_environment_on_the_next_step():
     res = w.step(autoreset=True)
     while not res.ended[0, 0]:
         res = w.step(autoreset=True)
-    assert res.rewards.ending[0, 0] == 5000.0 and not res.reset.any()
+    assert res.rewards.ending[0, 0] == 5000.0
+    assert not res.reset.any()
     res = w.step(autoreset=True)
     assert res.reset.tolist() == [True, False]
-    assert np.array_equal(res.obs[0], first[0]) and res.rewards.total[0, 0] == 0.0 and not res.ended[0, 0]
-    assert w.steps.tolist()[0] == 0 and w.active[0, 0]
+    assert np.array_equal(res.obs[0], first[0])
+    assert res.rewards.total[0, 0] == 0.0
+    assert not res.ended[0, 0]
+    assert w.steps.tolist()[0] == 0
+    assert w.active[0, 0]
     res = w.step(autoreset=True)
-    assert not res.reset.any() and w.steps[0] == 1
+    assert not res.reset.any()
+    assert w.steps[0] == 1
 
 
 def test_env_benchmark_reports_both_paths():
@@ -306,7 +321,8 @@ def test_env_config_file_is_read_and_its_errors_are_located(tmp_path):
     good = tmp_path / "env.yaml"
     good.write_text("speed_authority: action_area\nencounter: {course_window_s: 0}\n")
     cfg = read_env_config(good)
-    assert cfg.speed_authority == "action_area" and cfg.encounter.course_window_s == 0.0
+    assert cfg.speed_authority == "action_area"
+    assert cfg.encounter.course_window_s == 0.0
     for text, key in (
         ("speed_authority: sometimes\n", "speed_authority"),
         ("radar: {range_nm: -1}\n", "radar.range_nm"),
@@ -317,9 +333,11 @@ def test_env_config_file_is_read_and_its_errors_are_located(tmp_path):
         good.write_text(text)
         with pytest.raises(InputError) as e:
             read_env_config(good)
-        assert e.value.file == str(good) and e.value.key == key
+        assert e.value.file == str(good)
+        assert e.value.key == key
 
 
+@pytest.mark.policy
 def test_run_command_takes_an_env_file(tmp_path):
     from click.testing import CliRunner
 

@@ -44,7 +44,8 @@ def only_error(text, base_dir=None):
 def test_defaults_and_heading_toward_goal():
     sc = load(GOOD)
     assert (sc.dt_s, sc.max_steps, sc.collision_distance_nm, sc.goal_distance_nm) == (5.0, 1000, 0.136, 0.12)
-    assert sc.ships[0].heading_deg == 0.0 and sc.ships[1].heading_deg == 180.0
+    assert sc.ships[0].heading_deg == 0.0
+    assert sc.ships[1].heading_deg == 180.0
     assert not sc.disturbances.wind.enabled
 
 
@@ -56,7 +57,8 @@ def test_heading_is_compass_clockwise_from_north():
 def test_waypoints_end_in_the_goal():
     sc = load(GOOD.replace("goal: [0.0, 3.0]", "waypoints: [[1.0, 0.0], [0.0, 3.0]]"))
     os_ = sc.ships[0]
-    assert os_.goal == (0.0, 3.0) and os_.waypoints == [(1.0, 0.0)]
+    assert os_.goal == (0.0, 3.0)
+    assert os_.waypoints == [(1.0, 0.0)]
     assert os_.heading_deg == pytest.approx(26.565051, abs=1e-5)  # toward (1, 0) from (0, -2)
 
 
@@ -67,8 +69,10 @@ def test_unknown_key():
 
 def test_wrong_type_names_the_unit():
     err = only_error(GOOD.replace("speed_kn: 14.0", "speed_kn: 14 m/s"))
-    assert err.key == "ships[0].speed_kn" and err.line == 7
-    assert "knots" in err.problem and "14 m/s" in err.problem
+    assert err.key == "ships[0].speed_kn"
+    assert err.line == 7
+    assert "knots" in err.problem
+    assert "14 m/s" in err.problem
 
 
 def test_missing_required_key():
@@ -79,32 +83,41 @@ def test_missing_required_key():
 
 def test_speed_above_vessel_maximum():
     err = only_error(GOOD.replace("speed_kn: 14.0", "speed_kn: 25.0"))
-    assert err.key == "ships[0].speed_kn" and "maximum" in err.problem and "20" in err.problem
+    assert err.key == "ships[0].speed_kn"
+    assert "maximum" in err.problem
+    assert "20" in err.problem
 
 
 def test_unknown_vessel_type():
     err = only_error(GOOD.replace("    speed_kn: 14.0", "    speed_kn: 14.0\n    vessel: tanker9000"))
-    assert err.key == "ships[0].vessel" and "tanker9000" in err.problem and "usv7m" in err.problem
+    assert err.key == "ships[0].vessel"
+    assert "tanker9000" in err.problem
+    assert "usv7m" in err.problem
 
 
 def test_unknown_controller():
     err = only_error(GOOD.replace("    speed_kn: 14.0", "    speed_kn: 14.0\n    controller: autopilot"))
-    assert err.key == "ships[0].controller" and "autopilot" in err.problem and "colregs" in err.problem
+    assert err.key == "ships[0].controller"
+    assert "autopilot" in err.problem
+    assert "colregs" in err.problem
 
 
 def test_missing_policy_checkpoint():
     err = only_error(GOOD.replace("    speed_kn: 14.0", "    speed_kn: 14.0\n    controller: policy:nope.pt"))
-    assert err.key == "ships[0].controller" and "nope.pt" in err.problem
+    assert err.key == "ships[0].controller"
+    assert "nope.pt" in err.problem
 
 
 def test_ships_starting_in_collision():
     err = only_error(GOOD.replace("start: [0.0, 3.0]", "start: [0.1, -2.0]"))
-    assert err.key == "ships[1].start" and "collision distance" in err.problem
+    assert err.key == "ships[1].start"
+    assert "collision distance" in err.problem
 
 
 def test_start_outside_the_chart():
     err = only_error(GOOD.replace("start: [0.0, -2.0]", "start: [0.0, -12.0]"))
-    assert err.key == "ships[0].start" and "outside the chart" in err.problem
+    assert err.key == "ships[0].start"
+    assert "outside the chart" in err.problem
 
 
 def _map_scenario(tmp_path, start, goal=(0.0, 0.3), map_name="chart.geojson"):
@@ -139,17 +152,21 @@ ships:
 
 def test_start_on_land(tmp_path):
     err = only_error(_map_scenario(tmp_path, start=(1.5, 0.0)), base_dir=tmp_path)
-    assert err.key == "ships[0].start" and "on land" in err.problem and err.line == 7
+    assert err.key == "ships[0].start"
+    assert "on land" in err.problem
+    assert err.line == 7
 
 
 def test_goal_on_land(tmp_path):
     err = only_error(_map_scenario(tmp_path, start=(-1.0, 0.0), goal=(2.0, 0.0)), base_dir=tmp_path)
-    assert err.key == "ships[0].goal" and "on land" in err.problem
+    assert err.key == "ships[0].goal"
+    assert "on land" in err.problem
 
 
 def test_start_grounded_near_shore(tmp_path):
     err = only_error(_map_scenario(tmp_path, start=(0.55, 0.0)), base_dir=tmp_path)  # shore at x ~ 0.6 nm
-    assert err.key == "ships[0].start" and "grounded" in err.problem
+    assert err.key == "ships[0].start"
+    assert "grounded" in err.problem
 
 
 def test_map_scenario_loads(tmp_path):
@@ -159,18 +176,24 @@ def test_map_scenario_loads(tmp_path):
 
 def test_missing_map_file(tmp_path):
     err = only_error(_map_scenario(tmp_path, start=(-1.0, 0.0), map_name="gone.geojson"), base_dir=tmp_path)
-    assert err.key == "map" and "not found" in err.problem and "gone.geojson" in err.problem
+    assert err.key == "map"
+    assert "not found" in err.problem
+    assert "gone.geojson" in err.problem
 
 
 def test_malformed_geojson(tmp_path):
     (tmp_path / "broken.geojson").write_text('{"type": "FeatureCollection", "features": [')
     err = only_error(_map_scenario(tmp_path, start=(-1.0, 0.0), map_name="broken.geojson"), base_dir=tmp_path)
-    assert err.key == "map" and "JSON" in err.problem and "broken.geojson" in err.problem
+    assert err.key == "map"
+    assert "JSON" in err.problem
+    assert "broken.geojson" in err.problem
 
 
 def test_invalid_yaml_has_a_line():
     err = only_error(GOOD.replace("    role: own", "    role: [own"))
-    assert "invalid YAML" in err.problem and err.line is not None and err.file == "t.yaml"
+    assert "invalid YAML" in err.problem
+    assert err.line is not None
+    assert err.file == "t.yaml"
 
 
 def test_duplicate_key_is_reported():
