@@ -1,75 +1,115 @@
-"""What an agent sees (Eq. 14-16), and the radar contacts that may follow it: pure functions of the World's arrays,
-each (B, N, ...). The layout ids are ``marine_marl.layout``'s."""
+"""What an agent sees (Eq. 14-16), and the radar contacts that may follow it; their bounds and the layout a trained
+policy must fit (ids from ``marine_marl.layout``); what a controller sees (``ShipView``). Arrays (B, N, ...)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from marine_marl.layout import CONTACTS_LAYOUT, N_OS_STATE, OBS_LAYOUT, Layout
+from marine_marl.controllers.base import ShipView
+from marine_marl.env.config import EnvConfig
+from marine_marl.layout import CONTACTS_LAYOUT, N_OS_STATE, OBS_LAYOUT, Layout, has_contacts
+from marine_marl.units import ms_to_kn
+
+if TYPE_CHECKING:
+    from marine_marl.env.world import World
 
 
-def observe(
-    radar: np.ndarray,
-    command: np.ndarray,
-    heading_error: np.ndarray,
-    d_target: np.ndarray,
-    collided: np.ndarray,
-    goal_distance_cap_nm: float,
-    contacts: np.ndarray | None = None,
-) -> np.ndarray:
-    """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D];
-    then ``contacts`` (B, N, 3 n_lines), when given."""
-    B, N, n = radar.shape
-    obs = np.empty((B, N, n + N_OS_STATE + (0 if contacts is None else contacts.shape[-1])))
-    obs[..., :n] = radar
-    obs[..., n : n + 2] = command
-    obs[..., n + 2] = np.degrees(heading_error)
-    obs[..., n + 3] = np.minimum(d_target, goal_distance_cap_nm)
-    obs[..., n + 4] = collided
-    if contacts is not None:
-        obs[..., n + N_OS_STATE :] = contacts
-    return obs
+class Observer:
+    """The observation of a World's ships, built from its static parts: the radar lines of ``cfg`` and the vessels'
+    limits (B, N). ``contacts`` None everywhere below means ``cfg.contacts``."""
 
+    def __init__(self, cfg: EnvConfig, bearings: np.ndarray, max_rudder_deg: np.ndarray, max_speed_kn: np.ndarray):
+        self.cfg, self.bearings, self.n_lines = cfg, bearings, cfg.radar.n_lines
+        self.max_rudder, self.max_speed = float(max_rudder_deg.max()), float(max_speed_kn.max())
+        r, v = float(max_rudder_deg.min()), float(max_speed_kn.min())
+        self.act_low, self.act_high = (-r, 0.0), (r, v)  # the box every ship's action fits
 
-def radar_contacts(
-    radar_ship: np.ndarray, vel_kn: np.ndarray, heading: np.ndarray, bearings: np.ndarray, speed_limit_kn: float
-) -> np.ndarray:
-    """(B, N, 3 n_lines): per radar line, what ARPA tracking gives of the ship it sees (``radar_ship``, -1 for land or
-    nothing): 1 for a ship (0 for land or nothing), then its velocity relative to the observer along the line,
-    + closing (kn), then across it, + moving clockwise round the observer (kn), each clipped to ±``speed_limit_kn``
-    (the bound of ``observation_bounds``, which a current could otherwise push past); 0 on lines that see no ship.
-    Blocks of n_lines each."""
-    B, N, n = radar_ship.shape
-    out = np.zeros((B, N, 3, n))
-    b, i, m = np.nonzero(radar_ship >= 0)  # the few lines that see a ship: computed there alone
-    rel = vel_kn[b, radar_ship[b, i, m]] - vel_kn[b, i]  # (k, 2) east, north
-    line = heading[b, i] + bearings[m]  # compass bearing of each line
-    east, north = np.sin(line), np.cos(line)
-    lim = speed_limit_kn
-    out[b, i, 0, m] = 1.0
-    out[b, i, 1, m] = np.clip(-(rel[:, 0] * east + rel[:, 1] * north), -lim, lim)
-    out[b, i, 2, m] = np.clip(rel[:, 0] * north - rel[:, 1] * east, -lim, lim)  # the line turned 90° clockwise
-    return out.reshape(B, N, 3 * n)
+    def _contacts(self, contacts: bool | None) -> bool:
+        return self.cfg.contacts if contacts is None else contacts
 
+    def observe(self, w: World, contacts: bool | None = None) -> np.ndarray:
+        """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D];
+        with ``contacts``, then the 3 n_lines of ``radar_contacts``."""
+        n = self.n_lines
+        block = self.radar_contacts(w) if self._contacts(contacts) else None
+        obs = np.empty((w.n_envs, w.n_ships, n + N_OS_STATE + (0 if block is None else block.shape[-1])))
+        obs[..., :n] = w.radar
+        obs[..., n : n + 2] = w.command
+        obs[..., n + 2] = np.degrees(w.heading_error)
+        obs[..., n + 3] = np.minimum(w.d_target, self.cfg.goal_distance_cap_nm)
+        obs[..., n + 4] = w.collided
+        if block is not None:
+            obs[..., n + N_OS_STATE :] = block
+        return obs
 
-def observation_bounds(
-    n_lines: int, range_nm: float, max_rudder_deg: float, max_speed_kn: float, goal_distance_cap_nm: float, contacts
-) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) of ``observe``'s columns, shared by every ship (the largest vessel's limits; a contact's relative
-    speed is at most twice the fastest ship's)."""
-    r, s, n = max_rudder_deg, max_speed_kn, n_lines
-    low = np.r_[np.zeros(n), -r, 0.0, -180.0, 0.0, 0.0]
-    high = np.r_[np.full(n, range_nm), r, s, 180.0, goal_distance_cap_nm, 1.0]
-    if contacts:
-        low = np.r_[low, np.zeros(n), np.full(2 * n, -2.0 * s)]
-        high = np.r_[high, np.ones(n), np.full(2 * n, 2.0 * s)]
-    return low, high
+    def radar_contacts(self, w: World) -> np.ndarray:
+        """(B, N, 3 n_lines): per radar line, what ARPA tracking gives of the ship it sees (``w.radar_ship``, -1 for
+        land or nothing): 1 for a ship (0 for land or nothing), then its velocity relative to the observer along the
+        line, + closing (kn), then across it, + moving clockwise round the observer (kn), each clipped to twice the
+        fastest ship's speed (the bound of ``bounds``, which a current could otherwise push past); 0 on lines that see
+        no ship. Blocks of n_lines each."""
+        B, N, n = w.radar_ship.shape
+        out = np.zeros((B, N, 3, n))
+        b, i, m = np.nonzero(w.radar_ship >= 0)  # the few lines that see a ship: computed there alone
+        rel = w.vel_kn[b, w.radar_ship[b, i, m]] - w.vel_kn[b, i]  # (k, 2) east, north
+        line = w.heading[b, i] + self.bearings[m]  # compass bearing of each line
+        east, north = np.sin(line), np.cos(line)
+        lim = 2.0 * self.max_speed
+        out[b, i, 0, m] = 1.0
+        out[b, i, 1, m] = np.clip(-(rel[:, 0] * east + rel[:, 1] * north), -lim, lim)
+        out[b, i, 2, m] = np.clip(rel[:, 0] * north - rel[:, 1] * east, -lim, lim)  # the line turned 90° clockwise
+        return out.reshape(B, N, 3 * n)
 
+    def bounds(self, contacts: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high) of ``observe``'s columns, shared by every ship (the largest vessel's limits; a contact's
+        relative speed is at most twice the fastest ship's)."""
+        r, s, n = self.max_rudder, self.max_speed, self.n_lines
+        low = np.r_[np.zeros(n), -r, 0.0, -180.0, 0.0, 0.0]
+        high = np.r_[np.full(n, self.cfg.radar.range_nm), r, s, 180.0, self.cfg.goal_distance_cap_nm, 1.0]
+        if self._contacts(contacts):
+            low = np.r_[low, np.zeros(n), np.full(2 * n, -2.0 * s)]
+            high = np.r_[high, np.ones(n), np.full(2 * n, 2.0 * s)]
+        return low, high
 
-def layout_of(n_lines: int, bounds: tuple[np.ndarray, np.ndarray], act_low, act_high, contacts: bool) -> Layout:
-    """The layout a policy trained on these observations (``bounds``) and actions must have."""
-    low, high = bounds
-    name = CONTACTS_LAYOUT if contacts else OBS_LAYOUT
-    return Layout(
-        f"{name}:{n_lines}", len(low), 2, tuple(low.tolist()), tuple(high.tolist()), tuple(act_low), tuple(act_high)
-    )
+    def layout(self, contacts: bool | None = None) -> Layout:
+        """The layout a policy trained on ``observe(contacts)`` and this action box must have."""
+        contacts = self._contacts(contacts)
+        low, high = self.bounds(contacts)
+        name = CONTACTS_LAYOUT if contacts else OBS_LAYOUT
+        return Layout(
+            f"{name}:{self.n_lines}",
+            len(low),
+            2,
+            tuple(low.tolist()),
+            tuple(high.tolist()),
+            self.act_low,
+            self.act_high,
+        )
+
+    def layout_named(self, name: str) -> Layout:
+        """The layout of the kind (radar contacts or not) that the layout id ``name`` names."""
+        return self.layout(has_contacts(name))
+
+    def view(self, w: World) -> ShipView:
+        """What the controllers see of ``w``'s ships after the last step; the observation only where a trained policy
+        drives (with the radar contacts if one of them reads them)."""
+        return ShipView(
+            dt_s=w.dt_s,
+            pos=w.pos,
+            heading=w.heading,
+            yaw_rate=w.state.r,
+            speed_kn=ms_to_kn(w.state.u),
+            target=w.target,
+            leg_start=w.leg_start,
+            hold_heading=w.hold_heading,
+            hold_speed_kn=w.hold_speed_kn,
+            max_rudder_deg=w.max_rudder_deg,
+            max_speed_kn=w.max_speed_kn,
+            active=w.active,
+            radar_nm=w.radar,
+            encounters=w.report,
+            encounter=w.enc_state.encounter,
+            observation=self.observe(w, w.view_contacts) if w.learned.any() else None,
+        )

@@ -56,7 +56,7 @@ class MarineParallelEnv(ParallelEnv):
         self.world = World([self.scenario], self.config)
         self.possible_agents = [s.id for s in self.scenario.ships]
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
-        low, high = self.world.observation_bounds()
+        low, high = self.world.observer.bounds()
         self._obs_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         self._act_spaces = {
             a: spaces.Box(

@@ -25,7 +25,7 @@ class OwnShipVecEnv:
         self.world = w = World(scenarios, cfg, hooks)
         self.n_envs = w.n_envs
         self._rows = np.arange(w.n_envs)
-        low, high = w.observation_bounds()
+        low, high = w.observer.bounds()
         self.obs_low, self.obs_high = low.astype(np.float32), high.astype(np.float32)
         own_rudder, own_speed = w.max_rudder_deg[self._rows, w.own], w.max_speed_kn[self._rows, w.own]
         self.act_low = np.array([-own_rudder.min(), 0.0], np.float32)

@@ -19,21 +19,22 @@ import numpy as np
 
 from marine_marl.controllers import EXTERNAL, make_controllers
 from marine_marl.controllers.base import ShipView
-from marine_marl.env import events, observation, route
+from marine_marl.env import events, route
 from marine_marl.env.commands import TransitAutopilot, authorised_speed
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.events import Outcome
 from marine_marl.env.hooks import WorldHooks
+from marine_marl.env.observation import Observer
 from marine_marl.errors import InputError
 from marine_marl.geo.segment_index import SegmentGrid
-from marine_marl.layout import Layout, has_contacts
+from marine_marl.layout import Layout
 from marine_marl.rewards.terms import RewardTerms, compute_rewards
 from marine_marl.scenario import Scenario
 from marine_marl.sensing.course import CourseLog
 from marine_marl.sensing.encounter import EncounterReport, EncounterState, assess_encounters
 from marine_marl.sensing.radar import cast_radar
 from marine_marl.sensing.ship_domain import domain_radii
-from marine_marl.units import KN, NM, kn_to_ms, ms_to_kn, wrap_pi
+from marine_marl.units import KN, NM, kn_to_ms, wrap_pi
 from marine_marl.vessel import load_vessel_type
 from marine_marl.vessel.disturbances import weather_array
 from marine_marl.vessel.dynamics import ShipState, ground_velocity, vessel_params
@@ -109,18 +110,20 @@ class World:
         self.is_own = np.zeros((B, N), bool)
         self.is_own[np.arange(B), self.own] = True
 
+        self.observer = Observer(cfg, self.bearings, self.max_rudder_deg, self.max_speed_kn)
+
         # controllers, one per name and settings, each driving the ships that name it
         self.external = self.real & np.array([[s.controller_name == EXTERNAL for s in row] for row in ships])
         base_dirs = [sc.base_dir for sc in self.scenarios]
         self.controllers = make_controllers(
-            ships, self.real & ~self.external, self.vessels, self._layout_for, base_dirs
+            ships, self.real & ~self.external, self.vessels, self.observer.layout_named, base_dirs
         )
         self.learned = np.zeros((B, N), bool)  # ships driven by a trained policy
-        self._view_contacts = cfg.contacts  # a policy trained with the radar contacts sees them too
+        self.view_contacts = cfg.contacts  # a policy trained with the radar contacts sees them too
         for controller, mask in self.controllers:
             if controller.learned:
                 self.learned |= mask
-                self._view_contacts |= controller.contacts
+                self.view_contacts |= controller.contacts
         self.transit = TransitAutopilot(self.vessels, self.grid, self.chart_id, cfg.route_sight_clearance_nm)
 
         self._threads = B >= cfg.threads_min_envs
@@ -378,64 +381,15 @@ class World:
         """(B, N, 2) nm: the route point each ship steers for."""
         return route.target_of(self.route, self.route_idx)
 
-    def _contacts(self, contacts: bool | None) -> bool:
-        """Whether an observation includes the radar contacts: as asked, else as ``cfg.contacts`` says."""
-        return self.cfg.contacts if contacts is None else contacts
-
     def observations(self, contacts: bool | None = None) -> np.ndarray:
-        """(B, N, n_lines + 5): Eq. 15's radar lengths (nm) and Eq. 16's [δ (deg), v (kn), ψ error (deg), d (nm), D];
-        with ``contacts`` (default ``cfg.contacts``), then the n_lines x 3 of ``radar_contacts``."""
-        block = self.radar_contacts() if self._contacts(contacts) else None
-        return observation.observe(
-            self.radar,
-            self.command,
-            self.heading_error,
-            self.d_target,
-            self.collided,
-            self.cfg.goal_distance_cap_nm,
-            block,
-        )
-
-    def radar_contacts(self) -> np.ndarray:
-        """(B, N, 3 n_lines): per radar line the ship it sees, as ARPA tracking gives it (``observation``)."""
-        limit = 2.0 * float(self.max_speed_kn.max())
-        return observation.radar_contacts(self.radar_ship, self.vel_kn, self.heading, self.bearings, limit)
-
-    def observation_bounds(self, contacts: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """(low, high), each the width of ``observations(contacts)``, shared by every ship."""
-        r, s = float(self.max_rudder_deg.max()), float(self.max_speed_kn.max())
-        cap = self.cfg.goal_distance_cap_nm
-        return observation.observation_bounds(
-            self.n_lines, self.cfg.radar.range_nm, r, s, cap, self._contacts(contacts)
-        )
+        """(B, N, n_lines + 5): Eq. 14-16's observation of every ship; with ``contacts`` (default ``cfg.contacts``)
+        the radar contacts after it (``Observer``)."""
+        return self.observer.observe(self, contacts)
 
     def layout(self, contacts: bool | None = None) -> Layout:
-        """The observation/action layout a trained policy must have been trained on (with ``contacts``, default
-        ``cfg.contacts``, that of ``observations(contacts)``)."""
-        contacts = self._contacts(contacts)
-        r, v = float(self.max_rudder_deg.min()), float(self.max_speed_kn.min())
-        return observation.layout_of(self.n_lines, self.observation_bounds(contacts), (-r, 0.0), (r, v), contacts)
-
-    def _layout_for(self, name: str) -> Layout:
-        """The layout of the kind (radar contacts or not) that the layout id ``name`` names."""
-        return self.layout(has_contacts(name))
+        """The layout a trained policy must fit to drive here (``Observer.layout``)."""
+        return self.observer.layout(contacts)
 
     def view(self) -> ShipView:
-        return ShipView(
-            dt_s=self.dt_s,
-            pos=self.pos,
-            heading=self.heading,
-            yaw_rate=self.state.r,
-            speed_kn=ms_to_kn(self.state.u),
-            target=self.target,
-            leg_start=self.leg_start,
-            hold_heading=self.hold_heading,
-            hold_speed_kn=self.hold_speed_kn,
-            max_rudder_deg=self.max_rudder_deg,
-            max_speed_kn=self.max_speed_kn,
-            active=self.active,
-            radar_nm=self.radar,
-            encounters=self.report,
-            encounter=self.enc_state.encounter,
-            observation=self.observations(self._view_contacts) if self.learned.any() else None,
-        )
+        """What the controllers see (``Observer.view``)."""
+        return self.observer.view(self)
