@@ -5,8 +5,13 @@ from __future__ import annotations
 
 import csv
 import math
+import os
+import signal
+import sys
+import threading
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
 from marine_marl.errors import InputError
@@ -36,13 +41,17 @@ def train(
     resume: bool = False,
     progress: bool = True,
     save_every: int = 10,
+    save_every_s: float = 300.0,
 ) -> dict:
     """Train until ``steps`` env steps (all environments together, counted across resumes) have been taken.
 
     Writes ``out_dir/progress.csv`` (a row per iteration), ``out_dir/tb`` (TensorBoard) and ``out_dir/checkpoint.pt``
-    (every ``save_every`` iterations and at the end). ``resume=True`` loads that checkpoint and continues its
-    iteration count, weights, optimizer, reward scaler and random streams; the environments start fresh episodes
-    (seeded by ``seed`` + iteration). Returns the checkpoint path, iteration, env steps and the last row.
+    (every ``save_every`` iterations, after an iteration ending ``save_every_s`` seconds or more after the last save,
+    and at the end). SIGTERM or SIGINT (caught in the main thread only) stops the run after the iteration under way:
+    it is saved, then ``train`` returns; a second signal acts as it would have without ``train``. ``resume=True``
+    loads that checkpoint and continues its iteration count, weights, optimizer, reward scaler and random streams;
+    the environments start fresh episodes (seeded by ``seed`` + iteration). Returns the checkpoint path, iteration,
+    env steps, the last row and ``stopped_by``, the signal's name (None when the run went to ``steps``).
     """
     from torch.utils.tensorboard import SummaryWriter
     from tqdm import tqdm
@@ -91,33 +100,78 @@ def train(
         dynamic_ncols=True,
         desc=algo,
     )
-    row, saved_at = None, learner.iteration
+    row, saved_at, saved_time = None, learner.iteration, time.monotonic()
     try:
-        while learner.env_steps < steps:
-            t0, before = time.perf_counter(), learner.env_steps
-            stats = learner.iterate()
-            rate = (learner.env_steps - before) / (time.perf_counter() - t0)
-            row = {"iteration": learner.iteration, "env_steps": learner.env_steps, **stats, "steps_per_s": rate}
-            _append_row(csv_path, row)
-            for k, v in row.items():
-                if k not in ("iteration", "env_steps") and not math.isnan(v):
-                    tb.add_scalar(f"train/{k}", v, learner.env_steps)
-            bar.update(min(learner.env_steps, steps) - bar.n)
-            bar.set_postfix(
-                it=learner.iteration,
-                reward=f"{stats['episode_reward_mean']:.3g}",
-                success=f"{stats['success_rate']:.2f}",
-                refresh=False,
-            )
-            if learner.iteration % save_every == 0:
+        with _stop_on_signals() as stopped_by:
+            while learner.env_steps < steps and not stopped_by:
+                t0, before = time.perf_counter(), learner.env_steps
+                stats = learner.iterate()
+                rate = (learner.env_steps - before) / (time.perf_counter() - t0)
+                row = {"iteration": learner.iteration, "env_steps": learner.env_steps, **stats, "steps_per_s": rate}
+                _append_row(csv_path, row)
+                for k, v in row.items():
+                    if k not in ("iteration", "env_steps") and not math.isnan(v):
+                        tb.add_scalar(f"train/{k}", v, learner.env_steps)
+                bar.update(min(learner.env_steps, steps) - bar.n)
+                bar.set_postfix(
+                    it=learner.iteration,
+                    reward=f"{stats['episode_reward_mean']:.3g}",
+                    success=f"{stats['success_rate']:.2f}",
+                    refresh=False,
+                )
+                if learner.iteration % save_every == 0 or time.monotonic() - saved_time >= save_every_s:
+                    save()
+                    saved_at, saved_time = learner.iteration, time.monotonic()
+            if saved_at != learner.iteration or not ckpt_path.is_file():
                 save()
-                saved_at = learner.iteration
-        if saved_at != learner.iteration or not ckpt_path.is_file():
-            save()
     finally:
         tb.close()
         bar.close()
-    return {"checkpoint": str(ckpt_path), "iteration": learner.iteration, "env_steps": learner.env_steps, "last": row}
+    stopped = stopped_by[0] if stopped_by else None
+    if stopped is not None and learner.env_steps < steps:
+        print(
+            f"{stopped}: stopped after iteration {learner.iteration} ({learner.env_steps:,} env steps), saved in "
+            f"{ckpt_path}; --resume continues",
+            file=sys.stderr,
+        )
+    return {
+        "checkpoint": str(ckpt_path),
+        "iteration": learner.iteration,
+        "env_steps": learner.env_steps,
+        "last": row,
+        "stopped_by": stopped,
+    }
+
+
+@contextmanager
+def _stop_on_signals():
+    """A list that receives the name of the first SIGTERM or SIGINT caught meanwhile, so that the loop stops at an
+    iteration's end, where the learner's state is whole. The first signal puts the previous handlers back (a second
+    one then stops at once, as usual); they are back on leaving, too. Outside the main thread Python cannot catch
+    signals, and nothing is caught."""
+    caught: list[str] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield caught
+        return
+    sigs = (signal.SIGTERM, signal.SIGINT)
+
+    def restore():
+        for s, h in previous.items():
+            signal.signal(s, signal.SIG_DFL if h is None else h)  # None: a handler not set from Python
+
+    def handler(signum, frame):
+        caught.append(signal.Signals(signum).name)
+        restore()
+        # os.write, not print: a handler may run in the middle of another write to stderr
+        os.write(2, f"\n{caught[0]}: saving after this iteration (again to stop at once)\n".encode())
+
+    previous = {s: signal.getsignal(s) for s in sigs}  # known before a signal can come
+    for s in sigs:
+        signal.signal(s, handler)
+    try:
+        yield caught
+    finally:
+        restore()
 
 
 def _append_row(path: Path, row: dict) -> None:

@@ -1,0 +1,102 @@
+"""Nothing lost to an interruption: training saves by wall time and on SIGTERM/SIGINT and resumes from there; a
+benchmark redoes an unreadable job file and takes its workers down with it; ``run --out`` checks its folder first,
+writes each record atomically and says what it overwrote."""
+
+import csv
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import torch
+
+from marine_marl.learning import train as train_module
+from marine_marl.learning.checkpoint import load_checkpoint
+from marine_marl.learning.train import train
+from marine_marl.learning.vec_env import PointGoalVecEnv
+
+TINY = {"n_steps": 8, "minibatches": 2, "epochs": 2, "hidden": 16, "threads": 1}  # 4 envs x 8 = 32 steps/iteration
+
+
+def _env():
+    return PointGoalVecEnv(4, max_steps=10)
+
+
+class _SignalledEnv(PointGoalVecEnv):
+    """Sends the process ``signum`` at its ``at``-th step, in the middle of an iteration."""
+
+    def __init__(self, signum, at):
+        super().__init__(4, max_steps=10)
+        self.signum, self.at, self.n = signum, at, 0
+
+    def step(self, actions):
+        self.n += 1
+        if self.n == self.at:
+            signal.raise_signal(self.signum)
+        return super().step(actions)
+
+
+def _rows(out):
+    with open(out / "progress.csv", newline="") as f:
+        return [{k: v for k, v in r.items() if k != "steps_per_s"} for r in csv.DictReader(f)]
+
+
+def test_a_short_wall_time_interval_saves_mid_run(tmp_path, monkeypatch):
+    saved = []
+    save = train_module.save_checkpoint
+    monkeypatch.setattr(
+        train_module, "save_checkpoint", lambda *a, **k: (saved.append(a[5]["iteration"]), save(*a, **k))
+    )
+    train("ppo-gru", _env, steps=96, out_dir=tmp_path / "a", config=TINY, progress=False)
+    assert saved == [3]  # by default only at the end
+    train("ppo-gru", _env, steps=96, out_dir=tmp_path / "b", config=TINY, progress=False, save_every_s=0.0)
+    assert saved == [3, 1, 2, 3]
+    assert _rows(tmp_path / "a") == _rows(tmp_path / "b")  # saving changes nothing the run computes
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_saves_after_the_iteration_and_resume_continues_exactly(tmp_path, signum, capfd):
+    before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGINT)}
+    # 8 steps an iteration: the 12th is in the second
+    res = train(
+        "ppo-lstm", lambda: _SignalledEnv(signum, 12), 10**6, out_dir=tmp_path / "a", config=TINY, progress=False
+    )
+    assert res["stopped_by"] == signum.name
+    assert res["iteration"] == 2
+    assert f"{signum.name}: stopped after iteration 2 (64 env steps)" in capfd.readouterr().err
+    assert {s: signal.getsignal(s) for s in before} == before
+    assert load_checkpoint(tmp_path / "a" / "checkpoint.pt")["train_state"]["iteration"] == 2
+    # the same as resuming from the checkpoint of a run that went to 64 steps
+    train("ppo-lstm", _env, steps=64, out_dir=tmp_path / "b", config=TINY, progress=False)
+    for run in "ab":
+        train("ppo-lstm", _env, steps=128, out_dir=tmp_path / run, config=TINY, resume=True, progress=False)
+    assert [r["iteration"] for r in _rows(tmp_path / "a")] == ["1", "2", "3", "4"]
+    assert _rows(tmp_path / "a") == _rows(tmp_path / "b")
+    w = [load_checkpoint(tmp_path / run / "checkpoint.pt")["weights"] for run in "ab"]
+    assert all(torch.equal(w[0][k], w[1][k]) for k in w[0])
+
+
+def test_sigterm_from_outside_leaves_a_checkpoint_to_resume(tmp_path):
+    code = (
+        "import sys; from marine_marl.learning.train import train; from marine_marl.learning.vec_env import "
+        f"PointGoalVecEnv; train('ppo-mlp', lambda: PointGoalVecEnv(4, max_steps=10), 10**9, out_dir=sys.argv[1], "
+        f"config={TINY!r}, progress=False)"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path)], stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        while not (tmp_path / "progress.csv").is_file() and time.monotonic() < deadline:
+            time.sleep(0.1)  # a row is logged: the handlers are in place
+        assert proc.poll() is None, proc.communicate()
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err.decode()
+    assert "SIGTERM: stopped after iteration" in err.decode()
+    done = load_checkpoint(tmp_path / "checkpoint.pt")["train_state"]["iteration"]
+    assert len(_rows(tmp_path)) == done
+    res = train("ppo-mlp", _env, (done + 1) * 32, out_dir=tmp_path, config=TINY, resume=True, progress=False)
+    assert res["iteration"] == done + 1
+    assert [r["iteration"] for r in _rows(tmp_path)] == [str(i) for i in range(1, done + 2)]
