@@ -7,15 +7,21 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 import torch
+from click.testing import CliRunner
 
+from marine_marl.cli import main
+from marine_marl.evaluation import benchmark as bm
 from marine_marl.learning import train as train_module
 from marine_marl.learning.checkpoint import load_checkpoint
 from marine_marl.learning.train import train
 from marine_marl.learning.vec_env import PointGoalVecEnv
 
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+SET = [SCENARIOS / f"table3_{n}.yaml" for n in ("head_on", "crossing_give_way", "overtaking")]
 TINY = {"n_steps": 8, "minibatches": 2, "epochs": 2, "hidden": 16, "threads": 1}  # 4 envs x 8 = 32 steps/iteration
 
 
@@ -100,3 +106,47 @@ def test_sigterm_from_outside_leaves_a_checkpoint_to_resume(tmp_path):
     res = train("ppo-mlp", _env, (done + 1) * 32, out_dir=tmp_path, config=TINY, resume=True, progress=False)
     assert res["iteration"] == done + 1
     assert [r["iteration"] for r in _rows(tmp_path)] == [str(i) for i in range(1, done + 2)]
+
+
+def test_a_cut_short_job_file_is_run_again(tmp_path, recwarn):
+    whole = bm.run_benchmark(SET[:2], ["apf"], tmp_path, workers=1, chunk=1)
+    job = tmp_path / "episodes" / "apf_ts1_001.json"
+    text = job.read_text()
+    job.write_text(text[: len(text) // 2])
+    again = bm.run_benchmark(SET[:2], ["apf"], tmp_path, workers=1, chunk=1)
+    assert again == whole
+    assert job.read_text() == text
+    assert [str(w.message) for w in recwarn] == [f"{job} is unreadable (cut short?): running its scenarios again"]
+
+
+@pytest.mark.parametrize("interrupt", ["KeyboardInterrupt", "SIGTERM"])
+def test_an_interrupt_terminates_the_workers(tmp_path, monkeypatch, interrupt):
+    workers = []
+
+    class Pool(bm.ProcessPoolExecutor):
+        def shutdown(self, *args, **kwargs):
+            workers.extend((self._processes or {}).values())
+            super().shutdown(*args, **kwargs)
+
+    def progress(n):  # after the first job, while the second runs
+        if interrupt == "SIGTERM":
+            signal.raise_signal(signal.SIGTERM)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bm, "ProcessPoolExecutor", Pool)
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(KeyboardInterrupt):
+        bm.run_benchmark(SET, ["apf"], tmp_path, workers=1, chunk=1, progress=progress)
+    assert [p.exitcode for p in workers] == [-signal.SIGTERM]  # terminated in the second job, not waited for
+    assert signal.getsignal(signal.SIGTERM) is before
+    assert sorted(p.name for p in (tmp_path / "episodes").iterdir()) == ["apf_ts1_000.json"]
+
+
+def test_an_interrupted_benchmark_command_says_what_is_kept(tmp_path, monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bm, "run_benchmark", interrupted)
+    res = CliRunner().invoke(main, ["benchmark", "--algos", "apf", "--set", str(SCENARIOS), "--out", str(tmp_path)])
+    assert res.exit_code == 130
+    assert f"interrupted: the finished jobs are kept in {tmp_path}/episodes; run again to go on" in res.output

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import click
 from tqdm import tqdm
 
@@ -148,8 +150,12 @@ def benchmark(algos, set_name, workers, as_json, out_dir, env):
     if not paths:
         raise InputError(f"no scenario files in {folder}", key="--set")
     names = list(algos) or list(ALGORITHMS)
-    with tqdm(total=len(paths) * len(names), desc="benchmark", unit="episode") as bar:
-        records = run_benchmark(paths, names, out_dir, workers=workers, progress=bar.update, config=env)
+    try:
+        with tqdm(total=len(paths) * len(names), desc="benchmark", unit="episode") as bar:
+            records = run_benchmark(paths, names, out_dir, workers=workers, progress=bar.update, config=env)
+    except KeyboardInterrupt:  # SIGINT or SIGTERM; the workers are gone
+        click.echo(f"interrupted: the finished jobs are kept in {out_dir}/episodes; run again to go on", err=True)
+        sys.exit(130)
     table = summarise(records)
     write_results(table, out_dir)
     click.echo(json.dumps(table, indent=2) if as_json else table7_markdown(table))

@@ -1,14 +1,22 @@
 """The comparative experiment of §4.4: every algorithm on every scenario of a set, as Table 7 and Fig. 13.
 
 Work is cut into jobs (one algorithm, one TS count, a chunk of scenarios) that run batched in worker processes; each
-finished job is written to ``OUT/episodes/`` at once, so an interrupted run resumes without redoing them.
+finished job is written to ``OUT/episodes/`` at once (atomically), so an interrupted run resumes without redoing them.
+An interrupt (SIGINT, SIGTERM or an error) cancels the jobs not started and terminates the workers.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import os
+import signal
+import tempfile
+import threading
+import warnings
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -48,6 +56,10 @@ PAPER_TABLE7 = {
 }  # successes of 50 with 2, 4, 6 TSs
 
 
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a Ctrl-C reaches the workers too: the parent alone handles it
+
+
 def _job(args) -> list[dict]:
     algo, controller, paths, root, env = args
 
@@ -78,12 +90,18 @@ def run_benchmark(
     (out / "episodes").mkdir(parents=True, exist_ok=True)
     env = (config or EnvConfig()).model_dump(mode="json")
     env_file = out / "env.json"
-    if env_file.is_file() and json.loads(env_file.read_text()) != env:
+    if env_file.is_file() and _read_json(env_file) is None:
+        raise InputError(
+            "unreadable, so the environment config of the episodes here is unknown; use another --out (or delete it "
+            "if they ran under this config)",
+            file=str(env_file),
+        )
+    if env_file.is_file() and _read_json(env_file) != env:
         raise InputError(
             "this results folder holds episodes run under another environment config; use another --out",
             file=str(env_file),
         )
-    env_file.write_text(json.dumps(env, indent=2) + "\n")
+    _write_atomic(env_file, json.dumps(env, indent=2) + "\n")
     root = Path(root or Path.cwd())
     by_count: dict[int, list[Path]] = {}
     for p in sorted(scenario_paths):
@@ -93,25 +111,73 @@ def run_benchmark(
         for n_ts, paths in sorted(by_count.items()):
             for k in range(0, len(paths), chunk):
                 done = out / "episodes" / f"{algo}_ts{n_ts}_{k // chunk:03d}.json"
-                if done.is_file():
-                    results[done] = json.loads(done.read_text())
-                    if progress:
-                        progress(len(paths[k : k + chunk]))
-                else:
-                    results[done] = None  # filled in below, in its place
+                recs = _read_json(done) if done.is_file() else None
+                if recs is None and done.is_file():
+                    warnings.warn(f"{done} is unreadable (cut short?): running its scenarios again", stacklevel=2)
+                results[done] = recs  # None: filled in below, in its place
+                if recs is None:
                     jobs.append(
                         (done, (algo, ALGORITHMS[algo], [str(p) for p in paths[k : k + chunk]], str(root), env))
                     )
+                elif progress:
+                    progress(len(paths[k : k + chunk]))
     if jobs:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        with _pool(workers) as pool:
             for (done, _), recs in zip(jobs, pool.map(_job, [a for _, a in jobs])):
-                tmp = done.with_suffix(".tmp")
-                tmp.write_text(json.dumps(recs))
-                tmp.replace(done)  # atomic: a job is either finished on disk or not at all
+                _write_atomic(done, json.dumps(recs))  # a job is either finished on disk or not at all
                 results[done] = recs
                 if progress:
-                    progress(len(recs))
+                    progress(len(paths[k : k + chunk]))
     return [r for recs in results.values() for r in recs]  # the same order whether resumed or not
+
+
+@contextmanager
+def _pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+    """A pool of spawned workers that an exception, KeyboardInterrupt included, shuts down at once: the jobs not
+    started are cancelled and the workers terminated. SIGTERM is raised as KeyboardInterrupt meanwhile (main thread
+    only), so that it too takes them down rather than leave them running."""
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_ignore_sigint)
+    catch = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler) if catch else None
+    try:
+        yield pool
+    except BaseException:
+        procs = list((pool._processes or {}).values())  # no public way before Python 3.14's terminate_workers
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.join()
+        raise
+    else:
+        pool.shutdown()
+    finally:
+        if catch:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
+def _read_json(path: Path):
+    """The JSON in ``path``, or None where it cannot be read or parsed."""
+    try:
+        return json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file in ``path``'s folder, then put it in place: readers see the whole file or
+    the previous one, never a part."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp makes it private
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def summarise(records: list[dict]) -> dict:
