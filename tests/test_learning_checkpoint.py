@@ -1,7 +1,10 @@
 """Checkpoints: save -> load -> the same actions (state carried, reset per env), clear errors for a checkpoint that does
 not fit the environment or is not a checkpoint, atomic writes."""
 
+import struct
+import zipfile
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,7 +12,7 @@ import torch
 
 from marine_marl.errors import InputError
 from marine_marl.layout import Layout
-from marine_marl.learning.checkpoint import Policy, load_checkpoint, save_checkpoint
+from marine_marl.learning.checkpoint import Policy, load_checkpoint, save_checkpoint, weights_hash
 from marine_marl.learning.ddpg import DDPG, DDPGConfig
 from marine_marl.learning.ppo import PPO, ActorCritic, PPOConfig
 from marine_marl.learning.vec_env import PointGoalVecEnv
@@ -180,3 +183,66 @@ def test_a_retired_setting_at_its_fixed_value_loads_and_at_another_is_refused(tm
         else:
             with pytest.raises(InputError, match=f"config.{setting}"):
                 Policy.load(path, expect=Layout.of(env))
+
+
+def _flip_a_weight_byte(path):
+    """Flip one bit inside the largest tensor's bytes in the checkpoint's (uncompressed) zip archive."""
+    with zipfile.ZipFile(path) as z:
+        record = max((i for i in z.infolist() if "/data/" in i.filename), key=lambda i: i.file_size)
+    data = bytearray(path.read_bytes())
+    name_len, extra_len = struct.unpack("<HH", data[record.header_offset + 26 : record.header_offset + 30])
+    data[record.header_offset + 30 + name_len + extra_len + record.file_size // 2] ^= 0x01
+    path.write_bytes(bytes(data))
+
+
+def test_a_corrupted_weight_is_refused_and_the_untouched_file_loads(tmp_path):
+    env = PointGoalVecEnv(2)
+    path = _save(tmp_path, "ppo-mlp", _trained("ppo-mlp", env), env)
+    assert Policy.load(path, expect=Layout.of(env)).act(env.reset(0)).shape == (2, 2)
+    before = torch.load(path, weights_only=True)["weights"]
+    _flip_a_weight_byte(path)
+    after = torch.load(path, weights_only=True)["weights"]
+    assert sum(not torch.equal(before[k], after[k]) for k in before) == 1  # torch itself loads it silently
+    with pytest.raises(InputError) as e:
+        Policy.load(path)
+    assert e.value.file == str(path)
+    assert e.value.problem == "weights do not match their stored hash: the file is corrupted"
+
+
+def test_a_weight_changed_and_resaved_without_its_hash_is_refused(tmp_path):
+    env = PointGoalVecEnv(2)
+    path = _save(tmp_path, "ppo-gru", _trained("ppo-gru", env), env)
+    ck = torch.load(path, weights_only=True)
+    next(iter(ck["weights"].values())).view(-1)[0] += 1e-6
+    torch.save(ck, path)
+    with pytest.raises(InputError, match="weights do not match their stored hash: the file is corrupted"):
+        load_checkpoint(path)
+
+
+def test_a_checkpoint_without_a_hash_still_loads(tmp_path):
+    env = PointGoalVecEnv(2)
+    learner = _trained("ppo-mlp", env)
+    path = _save(tmp_path, "ppo-mlp", learner, env)
+    ck = torch.load(path, weights_only=True)
+    del ck["weights_sha256"]
+    torch.save(ck, path)  # as checkpoints written before the hash are
+    obs = env.reset(1)
+    np.testing.assert_array_equal(Policy.load(path).act(obs), Policy(learner.net, Layout.of(env), "ppo-mlp").act(obs))
+
+
+@pytest.mark.parametrize("name", ["ppo_gru", "ppo_lstm", "ppo_mlp", "ddpg"])
+def test_the_shipped_policies_carry_a_hash_that_matches(name):
+    path = Path(__file__).resolve().parents[1] / "policies" / f"{name}.pt"
+    ck = load_checkpoint(path)
+    assert ck["weights_sha256"] == weights_hash(ck["weights"])
+
+
+def test_weights_that_are_not_tensors_are_refused(tmp_path):
+    env = PointGoalVecEnv(2)
+    path = _save(tmp_path, "ppo-mlp", _trained("ppo-mlp", env), env)
+    ck = torch.load(path, weights_only=True)
+    ck["weights"] = {"torso.weight": [1.0, 2.0]}
+    torch.save(ck, path)
+    with pytest.raises(InputError, match="mapping of names to dense tensors") as e:
+        load_checkpoint(path)
+    assert e.value.key == "weights"

@@ -2,12 +2,17 @@
 of the acting network and (for resuming) the training state. And ``Policy``, the deterministic actor loaded from one.
 
 A checkpoint is written atomically (a temporary file in the same folder, then ``os.replace``), so a reader never sees
-half a file and a crash while saving keeps the previous checkpoint.
+half a file and a crash while saving keeps the previous checkpoint. It carries a SHA-256 of its weights
+(``weights_sha256``), checked on loading, so a corrupted file is refused rather than acting differently. Loading
+unpickles tensors and plain data only (``weights_only``): a crafted file cannot run code.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
+import pickle
+import re
 import tempfile
 from dataclasses import asdict
 from pathlib import Path
@@ -27,6 +32,16 @@ PPO_ALGOS = {"ppo-gru": "gru", "ppo-lstm": "lstm", "ppo-mlp": "mlp"}  # algorith
 ALGOS = (*PPO_ALGOS, "ddpg")
 
 
+def weights_hash(weights: dict) -> str:
+    """SHA-256 over each tensor's name, dtype, shape and bytes, in sorted name order."""
+    h = hashlib.sha256()
+    for name in sorted(weights):
+        t = weights[name].detach().cpu().contiguous()
+        h.update(f"{name}\0{t.dtype}\0{tuple(t.shape)}\0".encode())
+        h.update(t.reshape(-1).view(torch.uint8).numpy().tobytes())  # bytes whatever the dtype (bfloat16 too)
+    return h.hexdigest()
+
+
 def save_checkpoint(path, algo: str, config: dict, layout: Layout, weights: dict, train_state: dict | None = None):
     path = Path(path)
     payload = {
@@ -35,6 +50,7 @@ def save_checkpoint(path, algo: str, config: dict, layout: Layout, weights: dict
         "config": config,
         "layout": asdict(layout),
         "weights": weights,
+        "weights_sha256": weights_hash(weights),
         "train_state": train_state,
     }
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -51,13 +67,21 @@ def save_checkpoint(path, algo: str, config: dict, layout: Layout, weights: dict
 
 
 def load_checkpoint(path, expect: Layout | None = None) -> dict:
-    """The checkpoint's contents (``layout`` as a Layout); InputError when it is missing, unreadable, or does not
-    fit ``expect``."""
+    """The checkpoint's contents (``layout`` as a Layout); InputError when it is missing, unreadable, holds anything
+    but tensors and plain data, has weights that do not match their stored hash, or does not fit ``expect``.
+    A checkpoint without a hash (written before checkpoints carried one) loads unchecked."""
     path = Path(path)
     if not path.is_file():
         raise InputError("checkpoint not found", file=str(path))
     try:
         ck = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as e:  # torch's own message advises weights_only=False, which would run the code
+        found = re.search(r"WeightsUnpickler error:\s*(.+?)(?: was not an allowed|\n|$)", str(e))
+        raise InputError(
+            f"not a readable checkpoint: it holds something other than tensors and plain data"
+            f"{f' ({found[1]})' if found else ''}, which is never unpickled as it could run code",
+            file=str(path),
+        ) from None
     except Exception as e:  # torch raises many kinds for a file that is not a checkpoint
         raise InputError(
             f"not a readable checkpoint ({type(e).__name__}: {str(e).splitlines()[0][:200]})", file=str(path)
@@ -69,6 +93,13 @@ def load_checkpoint(path, expect: Layout | None = None) -> dict:
         )
     if ck["algo"] not in ALGOS:
         raise InputError(f"unknown algorithm {ck['algo']!r}; known: {', '.join(ALGOS)}", file=str(path), key="algo")
+    weights = ck.get("weights")
+    if not isinstance(weights, dict) or not all(
+        isinstance(k, str) and isinstance(v, torch.Tensor) and v.layout == torch.strided for k, v in weights.items()
+    ):
+        raise InputError("the weights must be a mapping of names to dense tensors", file=str(path), key="weights")
+    if "weights_sha256" in ck and ck["weights_sha256"] != weights_hash(weights):
+        raise InputError("weights do not match their stored hash: the file is corrupted", file=str(path), key="weights")
     ck["layout"] = Layout(**{k: tuple(v) if isinstance(v, list) else v for k, v in ck["layout"].items()})
     if expect is not None:
         check_layout(ck["layout"], expect, str(path))

@@ -12,17 +12,25 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from marine_marl.errors import InputError
+from marine_marl.learning.checkpoint import load_checkpoint
+
 
 def read_run(run_dir: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
-    """(algorithm, iterations, env steps, mean episode reward) of a training run folder."""
-    import torch
-
-    algo = torch.load(run_dir / "checkpoint.pt", map_location="cpu", weights_only=False)["algo"]
-    with open(run_dir / "progress.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    it = np.array([int(r["iteration"]) for r in rows])
-    steps = np.array([int(r["env_steps"]) for r in rows])
-    reward = np.array([float(r["episode_reward_mean"]) for r in rows])
+    """(algorithm, iterations, env steps, mean episode reward) of a training run folder; InputError naming the file
+    when the checkpoint or the progress log is missing or unreadable."""
+    algo = load_checkpoint(run_dir / "checkpoint.pt")["algo"]  # tensors and plain data only: never unpickles code
+    progress = run_dir / "progress.csv"
+    try:
+        with open(progress, newline="") as f:
+            rows = list(csv.DictReader(f))
+        it = np.array([int(r["iteration"]) for r in rows])
+        steps = np.array([int(r["env_steps"]) for r in rows])
+        reward = np.array([float(r["episode_reward_mean"]) for r in rows])
+    except OSError as e:
+        raise InputError(f"cannot read the progress log: {e.strerror}", file=str(progress)) from None
+    except (KeyError, TypeError, ValueError, UnicodeDecodeError, csv.Error) as e:
+        raise InputError(f"not a training progress log ({type(e).__name__}: {e})", file=str(progress)) from None
     return algo, it, steps, reward
 
 
