@@ -3,6 +3,8 @@ benchmark redoes an unreadable job file and takes its workers down with it; ``ru
 writes each record atomically and says what it overwrote."""
 
 import csv
+import errno
+import json
 import signal
 import subprocess
 import sys
@@ -14,11 +16,15 @@ import torch
 from click.testing import CliRunner
 
 from marine_marl.cli import main
+from marine_marl.errors import InputError
 from marine_marl.evaluation import benchmark as bm
+from marine_marl.evaluation import records, runner
+from marine_marl.evaluation.runner import run_episode
 from marine_marl.learning import train as train_module
 from marine_marl.learning.checkpoint import load_checkpoint
 from marine_marl.learning.train import train
 from marine_marl.learning.vec_env import PointGoalVecEnv
+from marine_marl.scenario import load_scenario
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 SET = [SCENARIOS / f"table3_{n}.yaml" for n in ("head_on", "crossing_give_way", "overtaking")]
@@ -150,3 +156,51 @@ def test_an_interrupted_benchmark_command_says_what_is_kept(tmp_path, monkeypatc
     res = CliRunner().invoke(main, ["benchmark", "--algos", "apf", "--set", str(SCENARIOS), "--out", str(tmp_path)])
     assert res.exit_code == 130
     assert f"interrupted: the finished jobs are kept in {tmp_path}/episodes; run again to go on" in res.output
+
+
+@pytest.fixture(scope="module")
+def episode():
+    return run_episode(load_scenario(SCENARIOS / "table3_head_on.yaml"), {}, seed=0)
+
+
+def test_run_checks_its_folder_before_simulating(tmp_path, monkeypatch):
+    (tmp_path / "file.txt").write_text("")
+    out = tmp_path / "file.txt" / "out"  # under a regular file: no one can write there, root included
+
+    def unexpected(*args, **kwargs):
+        raise AssertionError("simulated before the folder was checked")
+
+    monkeypatch.setattr(runner, "run_episode", unexpected)
+    res = CliRunner().invoke(main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--out", str(out)])
+    assert res.exit_code == 1, res.output
+    assert f"error: {out}: cannot write the records there: Not a directory" in res.output
+    with pytest.raises(InputError, match="cannot write the records there") as e:
+        records.prepare_out_dir(out)
+    assert e.value.file == str(out)
+
+
+def test_run_says_what_it_overwrote(tmp_path):
+    (tmp_path / "metrics.json").write_text("{}")
+    (tmp_path / "episode.png").write_text("")
+    res = CliRunner().invoke(main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    assert f"overwrote {tmp_path / 'metrics.json'}, {tmp_path / 'episode.png'}" in res.output
+    assert json.loads((tmp_path / "metrics.json").read_text())["ships"]
+
+
+def test_a_record_cut_short_keeps_the_previous_file(tmp_path, monkeypatch, episode):
+    records.write_episode(episode, tmp_path)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+
+    def disk_full(ep, path):
+        Path(path).write_text("t,ship,x\n0,os,")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(records, "write_trajectory_csv", disk_full)
+    with pytest.raises(OSError, match="No space left"):
+        records.write_episode(episode, tmp_path)
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before  # the same files, no temporary one left
+    res = CliRunner().invoke(main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--out", str(tmp_path)])
+    assert res.exit_code == 1
+    assert f"error: {tmp_path}: cannot write the records: No space left on device" in res.output
+    assert (tmp_path / "trajectory.csv").read_bytes() == before["trajectory.csv"]

@@ -51,14 +51,20 @@ def _agents(specs) -> dict[str, str]:
 @env_option
 def run(scenario_path, agents, seed, out_dir, env):
     """Run one episode; write metrics.json, trajectory.csv, trajectory.geojson and episode.png into OUT."""
-    from marine_marl.evaluation.records import write_episode
+    from marine_marl.evaluation.records import prepare_out_dir, write_episode
     from marine_marl.evaluation.runner import run_episode
     from marine_marl.scenario import load_scenario
 
     sc = load_scenario(scenario_path)
+    earlier = prepare_out_dir(out_dir)  # before the simulation, which may take long
     with tqdm(total=sc.max_steps, desc=sc.name, unit="step", leave=False) as bar:
         ep = run_episode(sc, _agents(agents), seed=seed, config=env, progress=bar.update)
-    metrics = write_episode(ep, out_dir)
+    try:
+        metrics = write_episode(ep, out_dir)
+    except OSError as e:  # a full disk, say: each record is its earlier self or whole
+        raise InputError(f"cannot write the records: {e.strerror or e}", file=out_dir) from None
+    if earlier:
+        click.echo(f"overwrote {', '.join(map(str, earlier))}", err=True)
     for sid, m in metrics["ships"].items():
         verdicts = ", ".join(
             f"{o}: {r['encounter']['type']} {r['encounter']['verdict']}"

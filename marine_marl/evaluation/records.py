@@ -1,14 +1,22 @@
-"""Write an episode to disk: metrics.json, trajectory.csv, trajectory.geojson (lon/lat) and episode.png."""
+"""Write an episode to disk: metrics.json, trajectory.csv, trajectory.geojson (lon/lat) and episode.png, each
+atomically (a temporary file in the same folder, then ``os.replace``): a failed write keeps the previous file whole."""
 
 from __future__ import annotations
 
 import csv
 import json
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
+from marine_marl.errors import InputError
 from marine_marl.evaluation.runner import Episode, episode_metrics
+
+RECORDS = ("metrics.json", "trajectory.csv", "trajectory.geojson", "episode.png")
 
 
 def _sailing(ep: Episode, i: int) -> np.ndarray:
@@ -70,6 +78,39 @@ def trajectory_geojson(ep: Episode, metrics: dict) -> dict:
     return {"type": "FeatureCollection", "name": ep.scenario.name, "features": features}
 
 
+def prepare_out_dir(out_dir: str | Path) -> list[Path]:
+    """Create ``out_dir`` and check that files can be written there, before an episode is simulated for it; returns
+    the records of an earlier episode that writing will overwrite. InputError naming the folder otherwise."""
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):  # a real write: permission bits say nothing to root
+            pass
+    except OSError as e:
+        raise InputError(f"cannot write the records there: {e.strerror or e}", file=str(out)) from None
+    return [out / name for name in RECORDS if (out / name).exists()]
+
+
+@contextmanager
+def _atomic(path: Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` (same suffix, for writers that go by it) that replaces ``path`` once the
+    block has written it; an error leaves ``path`` as it was."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)  # on disk before it takes the old file's place
+        finally:
+            os.close(fd)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
 def write_episode(ep: Episode, out_dir: str | Path) -> dict:
     """Write every record of ``ep`` into ``out_dir``; returns the metrics."""
     from marine_marl.viz.episode_plot import plot_episode
@@ -77,8 +118,12 @@ def write_episode(ep: Episode, out_dir: str | Path) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     metrics = episode_metrics(ep)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    write_trajectory_csv(ep, out / "trajectory.csv")
-    (out / "trajectory.geojson").write_text(json.dumps(trajectory_geojson(ep, metrics)) + "\n")
-    plot_episode(ep, out / "episode.png")
+    with _atomic(out / "metrics.json") as tmp:
+        tmp.write_text(json.dumps(metrics, indent=2) + "\n")
+    with _atomic(out / "trajectory.csv") as tmp:
+        write_trajectory_csv(ep, tmp)
+    with _atomic(out / "trajectory.geojson") as tmp:
+        tmp.write_text(json.dumps(trajectory_geojson(ep, metrics)) + "\n")
+    with _atomic(out / "episode.png") as tmp:
+        plot_episode(ep, tmp)
     return metrics
