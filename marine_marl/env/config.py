@@ -112,4 +112,4 @@ def read_env_config(path) -> EnvConfig:
     try:
         return env_config(**read_yaml_mapping(path, "environment config"))
     except InputError as e:
-        raise InputError(e.problem, file=str(path), key=e.key) from None
+        raise InputError(e.problem, file=str(path), key=e.key, line=e.line) from None

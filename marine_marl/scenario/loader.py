@@ -13,7 +13,7 @@ import yaml
 from pydantic import ValidationError
 
 from marine_marl.controllers import controller_problem
-from marine_marl.errors import ChartError, InputError, ScenarioError
+from marine_marl.errors import ChartError, InputError, ScenarioError, parse_yaml, read_text_file
 from marine_marl.scenario.schema import Scenario
 from marine_marl.vessel import load_vessel_type
 
@@ -71,25 +71,21 @@ def _describe(err: dict) -> str:
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file; raise ScenarioError listing every problem found."""
+    """Read and validate a scenario file; raise ScenarioError listing every problem found. The file is read within
+    the bounds of ``read_text_file`` and ``parse_yaml`` (size, UTF-8, nesting, aliases)."""
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as e:
-        raise ScenarioError([InputError(f"cannot read scenario file: {e.strerror}", file=str(path))]) from None
+        text = read_text_file(path, "scenario file")
+    except InputError as e:
+        raise ScenarioError([e]) from None
     return load_scenario_text(text, file=str(path), base_dir=path.parent)
 
 
 def load_scenario_text(text: str, file: str = "<string>", base_dir: Path | None = None) -> Scenario:
     try:
-        node = yaml.compose(text)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        problem = getattr(e, "problem", None) or str(e)
-        raise ScenarioError(
-            [InputError(f"invalid YAML: {problem}", file=file, line=mark.line + 1 if mark else None)]
-        ) from None
+        node, data = parse_yaml(text, file)
+    except InputError as e:
+        raise ScenarioError([e]) from None
     if not isinstance(data, dict):
         raise ScenarioError(
             [InputError("a scenario file must be a mapping of keys (name, ships, ...)", file=file, line=1)]

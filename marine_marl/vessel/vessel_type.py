@@ -10,10 +10,9 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from marine_marl.errors import InputError
+from marine_marl.errors import InputError, parse_yaml, read_text_file
 from marine_marl.units import kn_to_ms
 
 _TYPES = resources.files("marine_marl.vessel") / "types"
@@ -128,17 +127,7 @@ def _check_consistent(vt: VesselType, file: str) -> None:
 def load_vessel_file(path: str | Path) -> VesselType:
     """Load and check one vessel data file; every problem is an InputError naming the file and the key."""
     file = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read vessel file: {exc.strerror}", file=file) from None
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise InputError(
-            f"not valid YAML: {getattr(exc, 'problem', exc)}", file=file, line=mark.line + 1 if mark else None
-        ) from None
+    raw = parse_yaml(read_text_file(path, "vessel file"), file)[1]
     if not isinstance(raw, dict):
         raise InputError("a vessel file must be a mapping of keys to values", file=file)
     try:
