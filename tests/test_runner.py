@@ -76,3 +76,19 @@ def test_run_command_bad_agent_is_a_message():
     res = CliRunner().invoke(main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--agent", "os", "--out", "x"])
     assert res.exit_code == 1
     assert "ID=CONTROLLER" in res.output
+
+
+def test_run_quiet_prints_nothing_and_an_own_episode_file_ends_it_with_the_own_ship(tmp_path):
+    root = Path(__file__).resolve().parent.parent
+    scenario = str(root / "scenarios/table3_overtaking.yaml")
+    res = CliRunner().invoke(main, ["run", scenario, "--quiet", "--out", str(tmp_path / "all")])
+    assert res.exit_code == 0, res.output
+    assert res.stdout == ""
+    everyone = json.loads((tmp_path / "all/metrics.json").read_text())
+    own_env = str(root / "configs/own_episode.yaml")
+    res = CliRunner().invoke(main, ["run", scenario, "--quiet", "--env", own_env, "--out", str(tmp_path / "own")])
+    assert res.exit_code == 0, res.output
+    own = json.loads((tmp_path / "own/metrics.json").read_text())
+    assert everyone["ships"]["os"]["time_s"] == own["ships"]["os"]["time_s"]  # the same own ship's voyage
+    assert everyone["ships"]["ts1"]["time_s"] > own["ships"]["os"]["time_s"]  # the TS sails on, unless told
+    assert own["ships"]["ts1"]["time_s"] == own["ships"]["os"]["time_s"]

@@ -48,16 +48,20 @@ def _agents(specs) -> dict[str, str]:
 )
 @click.option("--seed", default=0, show_default=True, help="Seed of the sea state.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Folder for the records.")
+@click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings: no progress bar, no summary.")
 @env_option
-def run(scenario_path, agents, seed, out_dir, env):
-    """Run one episode; write metrics.json, trajectory.csv, trajectory.geojson and episode.png into OUT."""
+def run(scenario_path, agents, seed, out_dir, quiet, env):
+    """Run one episode; write metrics.json, trajectory.csv, trajectory.geojson and episode.png into OUT.
+
+    The episode lasts until every ship has ended; to end it with the own ship, give an --env file with
+    'episode_end: own' (configs/own_episode.yaml)."""
     from marine_marl.evaluation.records import prepare_out_dir, write_episode
     from marine_marl.evaluation.runner import run_episode
     from marine_marl.scenario import load_scenario
 
     sc = load_scenario(scenario_path)
     earlier = prepare_out_dir(out_dir)  # before the simulation, which may take long
-    with tqdm(total=sc.max_steps, desc=sc.name, unit="step", leave=False) as bar:
+    with tqdm(total=sc.max_steps, desc=sc.name, unit="step", leave=False, disable=quiet) as bar:
         ep = run_episode(sc, _agents(agents), seed=seed, config=env, progress=bar.update)
     try:
         metrics = write_episode(ep, out_dir)
@@ -65,6 +69,8 @@ def run(scenario_path, agents, seed, out_dir, env):
         raise InputError(f"cannot write the records: {e.strerror or e}", file=out_dir) from None
     if earlier:
         click.echo(f"overwrote {', '.join(map(str, earlier))}", err=True)
+    if quiet:
+        return
     for sid, m in metrics["ships"].items():
         verdicts = ", ".join(
             f"{o}: {r['encounter']['type']} {r['encounter']['verdict']}"
