@@ -142,3 +142,12 @@ def test_bad_settings_are_reported(tmp_path):
         train("ppo-mlp", _env, steps=64, out_dir=tmp_path, config=TINY, resume=True, progress=False)
     assert e.value.file == str(tmp_path / "checkpoint.pt")
     assert e.value.key == "config.burn_in"
+
+
+def test_steps_between_whole_iterations_are_rounded_up_and_said(tmp_path, capsys):
+    per_iteration = TINY["n_steps"] * 4  # PointGoalVecEnv(4)
+    result = train("ppo-mlp", _env, steps=per_iteration + 1, seed=0, out_dir=tmp_path, config=TINY)
+    assert result["env_steps"] == 2 * per_iteration
+    err = capsys.readouterr().err
+    assert "ppo-mlp: setting up the training environments" in err
+    assert f"{per_iteration + 1:,} steps run to {2 * per_iteration:,}" in err

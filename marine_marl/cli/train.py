@@ -62,7 +62,8 @@ def train(algo, config_path, steps, seed, out_dir, resume):
     )
     last = result["last"] or {}
     click.echo(
-        f"{algo}: {result['env_steps']:,} env steps, {result['iteration']} iterations; last mean episode "
+        f"{algo}: {result['env_steps']:,} env steps, {result['iteration']} iteration"
+        f"{'' if result['iteration'] == 1 else 's'}; last mean episode "
         f"reward {last.get('episode_reward_mean', float('nan')):.1f}, success "
         f"{last.get('success_rate', float('nan')):.2f}; checkpoint {result['checkpoint']}"
     )

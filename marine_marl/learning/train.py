@@ -60,6 +60,8 @@ def train(
     out.mkdir(parents=True, exist_ok=True)
     ckpt_path, csv_path = out / "checkpoint.pt", out / "progress.csv"
     cfg = make_config(algo, config)
+    if progress:  # building hundreds of training waters takes a while before the first iteration
+        print(f"{algo}: setting up the training environments", file=sys.stderr)
     env = make_env()
     layout = Layout.of(env)
     saved = None
@@ -92,9 +94,16 @@ def train(
     else:
         csv_path.unlink(missing_ok=True)
     tb = SummaryWriter(str(out / "tb"), purge_step=learner.env_steps + 1 if resume else None)
+    per_iteration = cfg.n_steps * env.n_envs
+    final = learner.env_steps + max(0, -(-(steps - learner.env_steps) // per_iteration)) * per_iteration
+    if final != max(steps, learner.env_steps):
+        print(
+            f"{algo}: whole iterations of {per_iteration:,} env steps: {steps:,} steps run to {final:,}",
+            file=sys.stderr,
+        )
     bar = tqdm(
-        total=steps,
-        initial=min(learner.env_steps, steps),
+        total=final,
+        initial=learner.env_steps,
         disable=not progress,
         unit="step",
         dynamic_ncols=True,
@@ -112,7 +121,7 @@ def train(
                 for k, v in row.items():
                     if k not in ("iteration", "env_steps") and not math.isnan(v):
                         tb.add_scalar(f"train/{k}", v, learner.env_steps)
-                bar.update(min(learner.env_steps, steps) - bar.n)
+                bar.update(learner.env_steps - bar.n)
                 bar.set_postfix(
                     it=learner.iteration,
                     reward=f"{stats['episode_reward_mean']:.3g}",
