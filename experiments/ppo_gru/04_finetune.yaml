@@ -1,4 +1,4 @@
-# The fourth leg of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the 25 M-step run: the same
+# The fourth stage of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the 25 M-step run: the same
 # training waters with goals up to 8 nm off instead of 4-5 nm, so that the policy meets goals as far away as Table 6's
 # (8.9 nm behind a peninsula).
 waters:

@@ -1,6 +1,6 @@
-# The sixth leg of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the 40 M-step run: the settings of
-# 05_settle.yaml, a collision three times as costly as Table 2's (-6000 instead of -2000, docs/model.md,
-# "Reward weights in the last legs"), and a learning rate lowered linearly from 1e-4 to 0 over the leg's 8 M steps.
+# The sixth stage of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the 40 M-step run: the settings of
+# 05_settle.yaml, a collision three times as costly as Table 2's (-6000 instead of -2000, docs/experiments.md,
+# "Stages 6 and 7"), and a learning rate lowered linearly from 1e-4 to 0 over the stage's 8 M steps.
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}}

@@ -1,8 +1,8 @@
-# The eighth leg of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the 56 M-step run after
+# The eighth stage of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the 56 M-step run after
 # `marine-marl checkpoint add-contacts` has widened its network: the policy now sees the radar contacts (docs/model.md,
 # "Radar contacts"), every episode starts from a fresh placement of its ships (docs/model.md, "Episode starts"), under
-# the environment's current rules; the seventh leg's settings otherwise, the learning rate lowered linearly from 1e-4
-# to 0 over the leg's 16 M steps.
+# the environment's current rules; the seventh stage's settings otherwise, the learning rate lowered linearly from 1e-4
+# to 0 over the stage's 16 M steps.
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}}

@@ -1,7 +1,7 @@
-# The ninth leg of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the eighth: the eighth leg's settings
+# The ninth stage of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the eighth: the eighth stage's settings
 # plus a penalty for land nearer than 0.25 nm (docs/model.md, "Land clearance"), since with Eq. 21 alone the policy
 # cut the corners of peninsulas at 0.15 nm and grounded on them; the learning rate lowered linearly from 1e-4 to 0
-# over the leg's 16 M steps.
+# over the stage's 16 M steps.
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}}

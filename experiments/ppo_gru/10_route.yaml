@@ -1,6 +1,6 @@
-# The tenth leg of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the ninth: the ninth leg's settings,
+# The tenth stage of policies/ppo_gru.pt (experiments/ppo_gru/train.sh), resuming the ninth: the ninth stage's settings,
 # with the OS given its planned route's turning points as waypoints (docs/model.md, "Voyage plan"), steering for the
-# farthest in sight; the learning rate lowered linearly from 1e-4 to 0 over the leg's 16 M steps.
+# farthest in sight; the learning rate lowered linearly from 1e-4 to 0 over the stage's 16 M steps.
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}, os_waypoints: true}

@@ -16,7 +16,7 @@ def checkpoint():
 def add_contacts(src, dst):
     """Write to DST the PPO checkpoint SRC widened to see the radar contacts, every new weight zero: it acts as SRC
     until ``marine-marl train --resume`` with ``contacts: true`` teaches it to use them (experiments/ppo_gru/train.sh,
-    before the eighth leg)."""
+    before the eighth stage)."""
     from marine_marl.learning.surgery import add_contacts as widen
 
     layout = widen(src, dst)

@@ -1,6 +1,6 @@
 """Routes through a chart's water: a breadth-first search over a grid of the water kept clear of land, shortened by
-string pulling. The generator routes the OS's start to its goal with it (docs/model.md, "Voyage plans in
-training")."""
+string pulling. The generator routes the OS's start to its goal with it (docs/model.md, "Waypoints and
+the voyage plan")."""
 
 from __future__ import annotations
 

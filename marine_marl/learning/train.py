@@ -27,8 +27,8 @@ from marine_marl.learning.ddpg import DDPG
 from marine_marl.learning.ppo import PPO
 from marine_marl.learning.vec_env import VecEnv
 
-# learner settings a resumed leg may change; the rest are fixed
-LEG_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma")
+# learner settings a resumed run may change (the next stage of a recipe); the rest are fixed
+RESUME_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma")
 
 
 def train(
@@ -72,14 +72,14 @@ def train(
                 f"checkpoint was trained with {saved['algo']}, not {algo}", file=str(ckpt_path), key="algo"
             )
         cfg_saved = saved_config(saved, ckpt_path)
-        differ = [k for k in (config or {}) if getattr(cfg, k) != getattr(cfg_saved, k) and k not in LEG_SETTINGS]
+        differ = [k for k in (config or {}) if getattr(cfg, k) != getattr(cfg_saved, k) and k not in RESUME_SETTINGS]
         if differ:
             raise InputError(
                 f"resuming keeps the checkpoint's config; these settings differ: {', '.join(differ)}",
                 file=str(ckpt_path),
                 key="config",
             )
-        cfg = cfg_saved.model_copy(update={k: getattr(cfg, k) for k in LEG_SETTINGS if k in (config or {})})
+        cfg = cfg_saved.model_copy(update={k: getattr(cfg, k) for k in RESUME_SETTINGS if k in (config or {})})
     learner = (DDPG if algo == "ddpg" else PPO)(env, cfg, seed)
     if saved is not None:
         load_weights(learner.net, saved["weights"], ckpt_path)
