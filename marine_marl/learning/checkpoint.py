@@ -14,7 +14,7 @@ import os
 import pickle
 import re
 import tempfile
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 
 import numpy as np
@@ -68,7 +68,9 @@ def save_checkpoint(path, algo: str, config: dict, layout: Layout, weights: dict
 
 def load_checkpoint(path, expect: Layout | None = None) -> dict:
     """The checkpoint's contents (``layout`` as a Layout); InputError when it is missing, unreadable, holds anything
-    but tensors and plain data, has weights that do not match their stored hash, or does not fit ``expect``.
+    but tensors and plain data, is malformed (the key named: a missing ``algo``, a ``config`` or ``weights`` that is
+    no mapping, a ``layout`` key missing, extra or of the wrong type), has weights that do not match their stored
+    hash, or does not fit ``expect``.
     A checkpoint without a hash (written before checkpoints carried one) loads unchecked."""
     path = Path(path)
     if not path.is_file():
@@ -91,8 +93,18 @@ def load_checkpoint(path, expect: Layout | None = None) -> dict:
         raise InputError(
             f"not a marine-marl checkpoint (format {found!r}, expected {FORMAT!r})", file=str(path), key="format"
         )
+    if "algo" not in ck:
+        raise InputError("missing: the algorithm that trained it", file=str(path), key="algo")
     if ck["algo"] not in ALGOS:
         raise InputError(f"unknown algorithm {ck['algo']!r}; known: {', '.join(ALGOS)}", file=str(path), key="algo")
+    if not isinstance(ck.get("config"), dict) or not all(isinstance(k, str) for k in ck["config"]):
+        raise InputError(
+            f"the config must be a mapping of settings, got {type(ck.get('config')).__name__}",
+            file=str(path),
+            key="config",
+        )
+    if ck.setdefault("train_state", None) is not None and not isinstance(ck["train_state"], dict):
+        raise InputError("the training state must be a mapping", file=str(path), key="train_state")
     weights = ck.get("weights")
     if not isinstance(weights, dict) or not all(
         isinstance(k, str) and isinstance(v, torch.Tensor) and v.layout == torch.strided for k, v in weights.items()
@@ -100,10 +112,38 @@ def load_checkpoint(path, expect: Layout | None = None) -> dict:
         raise InputError("the weights must be a mapping of names to dense tensors", file=str(path), key="weights")
     if "weights_sha256" in ck and ck["weights_sha256"] != weights_hash(weights):
         raise InputError("weights do not match their stored hash: the file is corrupted", file=str(path), key="weights")
-    ck["layout"] = Layout(**{k: tuple(v) if isinstance(v, list) else v for k, v in ck["layout"].items()})
+    ck["layout"] = _layout(ck.get("layout"), str(path))
     if expect is not None:
         check_layout(ck["layout"], expect, str(path))
     return ck
+
+
+def _number(x) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)
+
+
+def _layout(saved, file: str) -> Layout:
+    """The Layout a checkpoint stores (``asdict``); InputError at ``layout.<key>`` for a missing or extra key or a
+    value of the wrong type or length."""
+    names = [f.name for f in fields(Layout)]
+    if not isinstance(saved, dict):
+        raise InputError(f"must be a mapping of {', '.join(names)}, got {type(saved).__name__}", file, key="layout")
+    for key in names:
+        if key not in saved:
+            raise InputError("missing", file, key=f"layout.{key}")
+    extra = sorted(map(str, set(saved) - set(names)))
+    if extra:
+        raise InputError(f"unknown key; known: {', '.join(names)}", file, key=f"layout.{extra[0]}")
+    if not isinstance(saved["name"], str):
+        raise InputError(f"must be a layout id (text), got {saved['name']!r}", file, key="layout.name")
+    for key in ("obs_dim", "act_dim"):
+        if not isinstance(saved[key], int) or isinstance(saved[key], bool) or saved[key] < 1:
+            raise InputError(f"must be a positive integer, got {saved[key]!r}", file, key=f"layout.{key}")
+    for key, dim in (("obs_low", "obs_dim"), ("obs_high", "obs_dim"), ("act_low", "act_dim"), ("act_high", "act_dim")):
+        v = saved[key]
+        if not isinstance(v, list | tuple) or len(v) != saved[dim] or not all(map(_number, v)):
+            raise InputError(f"must be {dim} = {saved[dim]} numbers", file, key=f"layout.{key}")
+    return Layout(**{k: tuple(v) if isinstance(v, list) else v for k, v in saved.items()})
 
 
 def make_config(algo: str, overrides: dict | None):
