@@ -1,13 +1,14 @@
-"""A Gymnasium single-agent view: one ship (default the OS) is controlled, every other ship runs its controller."""
+"""A Gymnasium single-agent view: one ship (default the OS) is controlled, every other ship runs its controller.
+Seeds as the ParallelEnv's: ``reset()`` without a seed continues the stream of the last explicit one."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
 
 from marine_marl.env.parallel import MarineParallelEnv
+from marine_marl.env.world import check_seed
 from marine_marl.errors import InputError
 from marine_marl.scenario import Scenario
 
@@ -26,16 +27,24 @@ class MarineGymEnv(gym.Env):
         self.action_space = self.parallel.action_space(self.agent)
         self.render_mode = render_mode
         self._last_obs = None
+        self._running = False  # between a reset and the step that ends the agent's episode
 
     def reset(self, *, seed=None, options=None):
+        seed = None if seed is None else check_seed(seed)  # Gymnasium's own check refuses numpy ints
         super().reset(seed=seed)
         obs, infos = self.parallel.reset(seed=seed, options=options)
         self._last_obs = obs[self.agent]
+        self._running = True
         return self._last_obs, infos[self.agent]
 
     def step(self, action):
-        obs, rewards, terms, truncs, infos = self.parallel.step({self.agent: np.asarray(action)})
+        if not self._running:
+            raise InputError(
+                "step() before reset() or after the episode ended (terminated or truncated): call reset() first"
+            )
+        obs, rewards, terms, truncs, infos = self.parallel.step({self.agent: action})
         self._last_obs = obs[self.agent]
+        self._running = not (terms[self.agent] or truncs[self.agent])
         return self._last_obs, rewards[self.agent], terms[self.agent], truncs[self.agent], infos[self.agent]
 
     def render(self):

@@ -13,6 +13,10 @@ other live agent runs its scenario controller (an ``external`` one must be given
 - Rewards: Eq. 23, the sum of Eq. 18-22's terms; ``infos[agent]["reward_terms"]`` gives each.
 - Infos: ``outcome``, ``in_action_area``, ``immediate_danger``, ``encounters`` (each TS in the action area: its
   encounter type and the step's COLREGs verdict).
+- Seeds: ``reset(seed=s)`` fixes the sea state, the same for the same s. ``reset()`` without one continues a random
+  stream (Gymnasium's convention): each draws a new sea state from a stream seeded by the last explicit seed, so
+  ``reset(seed=s); reset(); reset()`` is itself reproducible; before any explicit seed the stream is seeded from
+  fresh entropy.
 - Arguments: ``scenario``, a Scenario or the path of a scenario file; ``render_mode``, ``rgb_array`` or ``human``;
   EnvConfig fields as keyword overrides (``marine-marl config show --env`` lists them).
 
@@ -27,6 +31,7 @@ Version history (``metadata["name"]``):
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +39,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from marine_marl.env.config import env_config
-from marine_marl.env.world import Outcome, World
+from marine_marl.env.world import Outcome, World, check_seed
 from marine_marl.errors import InputError
 from marine_marl.scenario import Scenario, load_scenario
 from marine_marl.sensing.encounter import Compliance, Encounter
@@ -68,6 +73,8 @@ class MarineParallelEnv(ParallelEnv):
         }
         self.agents: list[str] = []
         self._renderer = None
+        self._seeds = None  # the stream of the seeds of reset() without one (a Generator), made on first need
+        self._started = False
 
     def observation_space(self, agent):  # one object for every call and agent, as PettingZoo's tests want
         return self._obs_space
@@ -76,26 +83,37 @@ class MarineParallelEnv(ParallelEnv):
         return self._act_spaces[agent]
 
     def reset(self, seed=None, options=None):
+        if seed is not None:
+            seed = check_seed(seed)
+            self._seeds = np.random.default_rng(seed)
+        else:
+            if self._seeds is None:
+                self._seeds = np.random.default_rng()
+            seed = int(self._seeds.integers(2**63))
         obs = self.world.reset(seed)[0].astype(np.float32)
         self.agents = list(self.possible_agents)
+        self._started = True
         return {a: obs[i] for a, i in self._index.items()}, self._infos(self.agents)
 
     def step(self, actions):
         w = self.world
+        if not self._started:
+            raise InputError("step() before reset(): reset the environment first")
+        if not isinstance(actions, Mapping):
+            raise InputError(
+                f"must be a dict of agent -> [rudder_deg, speed_kn], got {type(actions).__name__}",
+                key="actions",
+            )
         if not self.agents:  # after the last agent ended, a step changes nothing
             return {}, {}, {}, {}, {}
         unknown = set(actions) - set(self.possible_agents)
         if unknown:
-            raise InputError(f"unknown agent(s) {sorted(unknown)}; agents are {self.possible_agents}")
+            raise InputError(f"unknown agent(s) {sorted(unknown, key=repr)}; agents are {self.possible_agents}")
         a = np.zeros((1, w.n_ships, 2))
         driven = np.zeros((1, w.n_ships), bool)
         for agent in self.agents:
             if agent in actions:
-                i = self._index[agent]
-                act = np.asarray(actions[agent], dtype=np.float64).reshape(-1)
-                if act.shape != (2,):
-                    raise InputError(f"action for agent {agent!r} must be [rudder_deg, speed_kn], got {act.tolist()}")
-                a[0, i], driven[0, i] = act, True
+                a[0, self._index[agent]], driven[0, self._index[agent]] = _action(agent, actions[agent]), True
         res = w.step(a, driven)
         live, idx = list(self.agents), self._index
         obs = res.obs[0].astype(np.float32)
@@ -152,6 +170,20 @@ class MarineParallelEnv(ParallelEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def _action(agent: str, action) -> np.ndarray:
+    """An agent's action as 2 float64s; InputError naming the agent for anything but 2 real numbers (non-finite ones
+    are the World's to refuse)."""
+    try:
+        act = np.asarray(action)
+    except (ValueError, TypeError):  # ragged nesting
+        act = None
+    if act is None or act.dtype.kind not in "biuf" or act.size != 2:
+        shown = repr(action)
+        shown = shown if len(shown) <= 80 else shown[:77] + "..."
+        raise InputError(f"must be [rudder_deg, speed_kn], 2 numbers, got {shown}", key=f"actions[{agent!r}]")
+    return act.astype(np.float64).reshape(-1)
 
 
 def parallel_env(scenario: Scenario | str | Path, render_mode: str | None = None, **overrides) -> MarineParallelEnv:

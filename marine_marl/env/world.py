@@ -40,7 +40,17 @@ from marine_marl.vessel.disturbances import weather_array
 from marine_marl.vessel.dynamics import ShipState, ground_velocity, vessel_params
 from marine_marl.vessel.dynamics import step as dynamics_step
 
-__all__ = ["Outcome", "StepResult", "World"]
+__all__ = ["Outcome", "StepResult", "World", "check_seed"]
+
+
+def check_seed(seed, key: str = "seed") -> int:
+    """``seed`` as an int; InputError at ``key`` unless it is a non-negative integer (Python's or numpy's, not bool:
+    a float would be truncated silently, a negative one is refused by numpy's SeedSequence)."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise InputError(f"a seed must be a non-negative integer, got {seed!r} ({type(seed).__name__})", key=key)
+    if seed < 0:
+        raise InputError(f"a seed must be a non-negative integer, got {seed}", key=key)
+    return int(seed)
 
 
 @dataclass(eq=False)
@@ -136,7 +146,7 @@ class World:
     def reset(self, seed: int | None = None) -> np.ndarray:
         """Start every environment's episode; ``seed`` fixes the sea state (wave phases). Returns observations."""
         if seed is not None:
-            self._seed = int(seed)
+            self._seed = check_seed(seed)
         B, N = self.n_envs, self.n_ships
         seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(self._seed).spawn(B)]
         self.weather = np.vstack([weather_array(sc.disturbances, 1, seed=sd) for sc, sd in zip(self.scenarios, seeds)])
@@ -209,6 +219,19 @@ class World:
         """
         if self.state is None:
             raise InputError("World.step() before World.reset(): reset the world first")
+        shape = self.real.shape
+        if driven is not None:
+            driven = np.asarray(driven)
+            if driven.shape != shape or driven.dtype.kind not in "biuf":
+                raise InputError(f"driven must be a (B, N) = {shape} mask, got {driven.dtype} of shape {driven.shape}")
+            if actions is None and driven.any():
+                raise InputError("World.step(): driven ships need actions")
+        if actions is not None:
+            actions = np.asarray(actions)
+            if actions.shape != (*shape, 2) or actions.dtype.kind not in "biuf":  # no broadcasting of a wrong shape
+                raise InputError(
+                    f"actions must be (B, N, 2) = {(*shape, 2)} numbers, got {actions.dtype} of shape {actions.shape}"
+                )
         driven = np.zeros(self.real.shape, bool) if driven is None else np.asarray(driven, bool) & self.active
         self._command(actions, driven)
         dynamics_step(
@@ -260,7 +283,16 @@ class World:
             for controller, mask in self.controllers:
                 rows = scripted & mask
                 if rows.any():
-                    command = np.where(rows[..., None], controller.act(view), command)
+                    act = controller.act(view)
+                    bad = rows & ~np.isfinite(act).all(axis=-1)
+                    if bad.any():  # NaN in the state would spread to every ship's sensing
+                        b, i = np.argwhere(bad)[0]
+                        who = getattr(controller, "path", None)  # a policy's checkpoint
+                        raise InputError(
+                            f"controller {controller.name!r}{f' ({who})' if who else ''} gave the non-finite command "
+                            f"{act[b, i].tolist()} for ship {self.ids[b][i]!r}"
+                        )
+                    command = np.where(rows[..., None], act, command)
             learned = scripted & self.learned
             if learned.any():  # §3.3.2 holds for trained policies too
                 command[..., 1] = np.where(learned, self._authorised_speed(command[..., 1]), command[..., 1])
