@@ -46,7 +46,7 @@ def _agents(specs) -> dict[str, str]:
     metavar="ID=CONTROLLER",
     help="Drive a ship with this controller instead of its scenario's (repeatable).",
 )
-@click.option("--seed", default=0, show_default=True, help="Seed of the sea state.")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0), help="Seed of the sea state.")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Folder for the records.")
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings: no progress bar, no summary.")
 @env_option
