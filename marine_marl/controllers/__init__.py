@@ -8,8 +8,12 @@ fields of its own config at the top, the other configs its constructor takes by 
 
 from __future__ import annotations
 
+import io
 import json
+import pickletools
 import typing
+import zipfile
+import zlib
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -82,9 +86,13 @@ def controller_problem(spec: str, base_dir: Path | None = None, settings: dict |
     if spec.startswith(POLICY_PREFIX) or spec == EXTERNAL:
         if settings:
             return SettingsError(f"{spec!r} takes no settings")
-        if spec == EXTERNAL or policy_path(spec, base_dir).is_file():
+        if spec == EXTERNAL:
             return None
-        return SettingsError(f"policy checkpoint not found: {spec[len(POLICY_PREFIX) :]!r}")
+        path = policy_path(spec, base_dir)
+        if not path.is_file():
+            return SettingsError(f"policy checkpoint not found: {spec[len(POLICY_PREFIX) :]!r}")
+        problem = _checkpoint_problem(path)
+        return None if problem is None else SettingsError(f"{path} is not a marine-marl checkpoint: {problem}")
     if spec not in SCRIPTED:
         return SettingsError(f"unknown controller {spec!r}; known: {', '.join(CONTROLLER_NAMES)}, or policy:PATH")
     try:
@@ -92,6 +100,36 @@ def controller_problem(spec: str, base_dir: Path | None = None, settings: dict |
     except SettingsError as e:
         return e
     return None
+
+
+def _checkpoint_problem(path: Path) -> str | None:
+    """Why ``path`` is no checkpoint, at a glance: it must be a zip archive as torch writes, whose pickle opens with
+    the ``format`` key ``save_checkpoint`` writes first. Only the pickle's first opcodes are read (nothing is
+    unpickled) and torch is not imported, seconds on every scenario check; ``load_checkpoint`` checks the rest (the
+    format's version, the weights and their hash) when the policy is loaded."""
+    if path.stat().st_size == 0:
+        return "the file is empty"
+    try:
+        with zipfile.ZipFile(path) as archive:
+            pickles = [n for n in archive.namelist() if n.count("/") == 1 and n.endswith("/data.pkl")]
+            if len(pickles) != 1:
+                return "a zip archive, but not one torch wrote"
+            with archive.open(pickles[0]) as f:
+                head = f.read(4096)  # the format key comes first
+    except zipfile.BadZipFile:
+        return "not a zip archive, as torch writes checkpoints"
+    except (OSError, EOFError, RuntimeError, NotImplementedError, zlib.error) as e:
+        return f"cannot read the archive ({e})"
+    strings = []
+    try:
+        for op, arg, _ in pickletools.genops(io.BytesIO(head)):
+            if "UNICODE" in op.name:
+                strings.append(arg)
+                if len(strings) == 2:
+                    break
+    except ValueError:  # not a pickle, or the 4 KB end mid-opcode
+        pass
+    return None if len(strings) == 2 and strings[0] == "format" else "its pickle does not start with a format key"
 
 
 def make_controller(

@@ -6,6 +6,7 @@ known controller, map present and well-formed, starts and goals in water, ships 
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -65,9 +66,19 @@ def _describe(err: dict) -> str:
     msg = err["msg"].removeprefix("Value error, ")
     last = next((p for p in reversed(loc) if isinstance(p, str)), "")
     unit = next((u for suffix, u in _UNITS.items() if last.endswith(suffix)), None)
+    if kind.startswith(("float", "int")) and isinstance(given, str) and _is_number(given):
+        # YAML 1.1 reads 1e3 as text: its floats need a dot and a signed exponent
+        return f"{msg}: got {given!r}, which YAML reads as text; write it unquoted, any exponent as in 1.0e+3"
     if kind.startswith(("float", "int")) and isinstance(given, str) and unit:
         return f"{msg}: got {given!r}; give a plain number in {unit} (the unit is in the key's name)"
     return f"{msg} (got {given!r})" if kind not in ("model_type", "value_error") and given is not None else msg
+
+
+def _is_number(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
 
 
 def load_scenario(path: str | Path) -> Scenario:

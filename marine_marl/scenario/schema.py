@@ -7,14 +7,38 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    StrictFloat,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
 
 from marine_marl.geo.chart import Chart
 from marine_marl.vessel.disturbances import Disturbances
 
-Point = tuple[float, float]
+# Numbers are strict: pydantic would read a YAML true as 1 and a quoted '7' as 7. StrictFloat still takes an int.
+Point = tuple[StrictFloat, StrictFloat]
+
+
+def _integer_not_bool_or_text(v):
+    if isinstance(v, bool | str):
+        raise PydanticCustomError("int_type", "Input should be a valid integer")
+    return v
+
+
+Count = Annotated[int, BeforeValidator(_integer_not_bool_or_text)]  # unlike StrictInt, still takes 1000.0
+
+MAX_SHIPS = 100
+# Ship pairs times steps: what an episode's records (ranges, encounters per pair per step) and its work grow with.
+MAX_PAIR_STEPS = 25_000_000
 
 
 class _Strict(BaseModel):
@@ -22,8 +46,8 @@ class _Strict(BaseModel):
 
 
 class Origin(_Strict):
-    lat: float = Field(ge=-90.0, le=90.0, description="Latitude of the local plane's origin, deg north.")
-    lon: float = Field(ge=-180.0, le=180.0, description="Longitude of the local plane's origin, deg east.")
+    lat: StrictFloat = Field(ge=-90.0, le=90.0, description="Latitude of the local plane's origin, deg north.")
+    lon: StrictFloat = Field(ge=-180.0, le=180.0, description="Longitude of the local plane's origin, deg east.")
 
 
 class Ship(_Strict):
@@ -43,10 +67,10 @@ class Ship(_Strict):
         "route_sight_clearance_nm) instead of each in turn: a voyage plan's turning "
         "points, which a ship pushed off its route need not go back to.",
     )
-    heading_deg: float | None = Field(
+    heading_deg: StrictFloat | None = Field(
         None, description="Initial heading, compass deg. Default: toward the route's first point."
     )
-    speed_kn: float = Field(ge=0.0, description="Initial and commanded speed, kn.")
+    speed_kn: StrictFloat = Field(ge=0.0, description="Initial and commanded speed, kn.")
     controller: str | dict[str, Any] = Field(
         "constant",
         description="constant, waypoints, colregs, dwa, apf, vo, external, or policy:PATH; a scripted one with "
@@ -93,21 +117,24 @@ class Ship(_Strict):
 
 
 class Scenario(_Strict):
-    name: str = Field(min_length=1, description="Short name, used in output files.")
+    name: str = Field(min_length=1, max_length=200, description="Short name, used in output files.")
     description: str = Field("", description="What the scenario tests.")
     map: str | None = Field(None, description="GeoJSON chart, relative to this file; omit for open water.")
     origin: Origin | None = Field(
         None, description="Local plane origin (lat, lon). Required with a map; default (0, 0) in open water."
     )
-    open_water_half_width_nm: float = Field(
+    open_water_half_width_nm: StrictFloat = Field(
         10.0, gt=0.0, le=200.0, description="Open water only: half width of the square world, nm."
     )
-    dt_s: float = Field(5.0, gt=0.0, le=60.0, description="Decision interval, s (the paper's 5 s).")
-    max_steps: int = Field(1000, ge=1, le=100_000, description="Step cap (Table 2 m_max).")
-    collision_distance_nm: float = Field(0.136, gt=0.0, description="d_collision (Table 2), nm.")
-    goal_distance_nm: float = Field(0.12, gt=0.0, description="d_goal (Table 2), nm.")
+    # dt_s from 0.1 s: buffers that span a time window hold window / dt_s steps (1e-7 s asked for gigabytes)
+    dt_s: StrictFloat = Field(5.0, ge=0.1, le=60.0, description="Decision interval, s (the paper's 5 s).")
+    max_steps: Count = Field(1000, ge=1, le=100_000, description="Step cap (Table 2 m_max).")
+    collision_distance_nm: StrictFloat = Field(0.136, gt=0.0, le=2.0, description="d_collision (Table 2), nm.")
+    goal_distance_nm: StrictFloat = Field(0.12, gt=0.0, le=10.0, description="d_goal (Table 2), nm.")
     disturbances: Disturbances = Field(default_factory=Disturbances, description="Wind, waves, current (tau_w).")
-    ships: list[Ship] = Field(min_length=1, description="Every ship is an agent; exactly one has role own.")
+    ships: list[Ship] = Field(
+        min_length=1, max_length=MAX_SHIPS, description="Every ship is an agent; exactly one has role own."
+    )
 
     _base_dir: Path = PrivateAttr(default_factory=Path.cwd)
     _chart: Chart | None = PrivateAttr(default=None)
@@ -125,6 +152,11 @@ class Scenario(_Strict):
         n_own = sum(s.role == "own" for s in self.ships)
         if n_own != 1:
             raise ValueError(f"exactly one ship must have role 'own' (found {n_own})")
+        if self.max_steps * len(self.ships) ** 2 > MAX_PAIR_STEPS:
+            raise ValueError(
+                f"{len(self.ships)} ships for {self.max_steps:,} steps is too much to simulate and record: keep "
+                f"max_steps x ships² within {MAX_PAIR_STEPS:,} (e.g. {MAX_PAIR_STEPS // len(self.ships) ** 2:,} steps)"
+            )
         return self
 
     @property

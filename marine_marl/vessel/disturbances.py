@@ -8,30 +8,33 @@ oceanographic practice), the current gives where it flows TOWARD (the usual way 
 from __future__ import annotations
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StrictFloat
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # no NaN or infinity (one NaN direction makes every observation NaN); StrictFloat: true is not 1, '35' not 35
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Wind(_Strict):
     enabled: bool = Field(False, description="Apply the mean wind force.")
-    speed_ms: float = Field(0.33, ge=0.0, le=60.0, description="Mean wind speed, m/s (Table 2).")
-    direction_deg: float = Field(35.0, description="Compass direction the wind comes from, deg (Table 2).")
+    speed_ms: StrictFloat = Field(0.33, ge=0.0, le=60.0, description="Mean wind speed, m/s (Table 2).")
+    direction_deg: StrictFloat = Field(35.0, description="Compass direction the wind comes from, deg (Table 2).")
 
 
 class Waves(_Strict):
     enabled: bool = Field(False, description="Apply first-order oscillating and mean drift wave forces.")
-    significant_height_m: float = Field(0.18, ge=0.0, le=15.0, description="Significant wave height Hs, m (Table 2).")
-    period_s: float = Field(8.0, gt=0.0, le=30.0, description="Peak wave period, s (Table 2).")
-    direction_deg: float = Field(35.0, description="Compass direction the waves come from, deg (Table 2).")
+    significant_height_m: StrictFloat = Field(
+        0.18, ge=0.0, le=15.0, description="Significant wave height Hs, m (Table 2)."
+    )
+    period_s: StrictFloat = Field(8.0, gt=0.0, le=30.0, description="Peak wave period, s (Table 2).")
+    direction_deg: StrictFloat = Field(35.0, description="Compass direction the waves come from, deg (Table 2).")
 
 
 class Current(_Strict):
     enabled: bool = Field(False, description="Apply a uniform current.")
-    speed_ms: float = Field(0.0, ge=0.0, le=5.0, description="Current speed, m/s (the paper gives none).")
-    direction_deg: float = Field(0.0, description="Compass direction the current flows toward, deg.")
+    speed_ms: StrictFloat = Field(0.0, ge=0.0, le=5.0, description="Current speed, m/s (the paper gives none).")
+    direction_deg: StrictFloat = Field(0.0, description="Compass direction the current flows toward, deg.")
 
 
 class Disturbances(_Strict):

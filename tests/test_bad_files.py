@@ -1,0 +1,241 @@
+"""Bad scenario files, checkpoints and charts: each a located, clear error of the project's own (or accepted as it
+should be), never a traceback; and fuzzing of the scenario loader and the chart reader."""
+
+import json
+import pickle
+import random
+import textwrap
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from marine_marl.errors import ChartError, ScenarioError
+from marine_marl.geo.chart import Chart
+from marine_marl.scenario import load_scenario, load_scenario_text
+
+ROOT = Path(__file__).resolve().parent.parent
+
+GOOD = """\
+name: t
+ships:
+  - id: os
+    role: own
+    start: [0.0, -2.0]
+    goal: [0.0, 3.0]
+    speed_kn: 14.0
+  - id: ts1
+    role: target
+    start: [0.0, 3.0]
+    goal: [0.0, -3.0]
+    speed_kn: 7.0
+"""
+
+
+def load(text, base_dir=None):
+    return load_scenario_text(textwrap.dedent(text), file="t.yaml", base_dir=base_dir)
+
+
+def only_error(text, base_dir=None):
+    with pytest.raises(ScenarioError) as e:
+        load(text, base_dir)
+    assert len(e.value.errors) == 1, e.value
+    return e.value.errors[0]
+
+
+# --- scenario numbers ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("dt", ["1.0e-7", "1.0e-300", "0.05", "61", "0"])
+def test_a_decision_interval_out_of_bounds_is_refused(dt):
+    err = only_error(GOOD + f"dt_s: {dt}\n")
+    assert (err.key, err.line) == ("dt_s", 13)
+    assert "0.1" in err.problem or "60" in err.problem
+
+
+@pytest.mark.parametrize("value", [".nan", ".inf", "-.inf"])
+@pytest.mark.parametrize(
+    "group, key",
+    [
+        ("wind", "speed_ms"),
+        ("wind", "direction_deg"),
+        ("waves", "significant_height_m"),
+        ("waves", "period_s"),
+        ("waves", "direction_deg"),
+        ("current", "speed_ms"),
+        ("current", "direction_deg"),
+    ],
+)
+def test_a_disturbance_that_is_not_finite_is_refused(group, key, value):
+    err = only_error(GOOD + f"disturbances:\n  {group}: {{enabled: true, {key}: {value}}}\n")
+    assert err.key == f"disturbances.{group}.{key}"
+    assert "finite" in err.problem
+
+
+@pytest.mark.parametrize(
+    "old, new, key",
+    [
+        ("start: [0.0, -2.0]", "start: [.nan, -2.0]", "ships[0].start[0]"),
+        ("speed_kn: 14.0", "speed_kn: .inf", "ships[0].speed_kn"),
+        ("speed_kn: 14.0", "speed_kn: 14.0\n    heading_deg: .nan", "ships[0].heading_deg"),
+        ("name: t", "name: t\norigin: {lat: .nan, lon: 0}", "origin.lat"),
+    ],
+)
+def test_a_scenario_number_that_is_not_finite_is_refused(old, new, key):
+    err = only_error(GOOD.replace(old, new))
+    assert err.key == key
+    assert "finite" in err.problem
+
+
+@pytest.mark.parametrize(
+    "old, new, key",
+    [
+        ("speed_kn: 7.0", "speed_kn: true", "ships[1].speed_kn"),
+        ("speed_kn: 7.0", "speed_kn: '7'", "ships[1].speed_kn"),
+        ("start: [0.0, 3.0]", "start: [false, 3.0]", "ships[1].start[0]"),
+        ("name: t", "name: t\nmax_steps: true", "max_steps"),
+        ("name: t", "name: t\nmax_steps: '1000'", "max_steps"),
+        ("name: t", "name: t\ndisturbances: {wind: {speed_ms: true}}", "disturbances.wind.speed_ms"),
+    ],
+)
+def test_a_bool_or_text_is_not_a_number(old, new, key):
+    err = only_error(GOOD.replace(old, new))
+    assert err.key == key
+    assert "valid number" in err.problem or "valid integer" in err.problem
+
+
+def test_a_number_yaml_reads_as_text_says_how_to_write_it():
+    err = only_error(GOOD.replace("speed_kn: 7.0", "speed_kn: 7e0"))  # YAML 1.1: no dot, no signed exponent
+    assert err.key == "ships[1].speed_kn"
+    assert "'7e0'" in err.problem and "1.0e+3" in err.problem
+
+
+def test_integers_still_count_as_numbers():
+    sc = load(GOOD.replace("speed_kn: 7.0", "speed_kn: 7") + "max_steps: 1000.0\ndt_s: 5\n")
+    assert (sc.ships[1].speed_kn, sc.max_steps, sc.dt_s) == (7.0, 1000, 5.0)
+    assert type(sc.ships[1].speed_kn) is float and type(sc.max_steps) is int
+
+
+@pytest.mark.parametrize("key, value", [("goal_distance_nm", "1.0e+308"), ("collision_distance_nm", "3.0")])
+def test_an_arrival_or_collision_distance_out_of_bounds_is_refused(key, value):
+    err = only_error(GOOD + f"{key}: {value}\n")
+    assert err.key == key
+    assert "less than or equal" in err.problem
+
+
+def test_many_ships_for_many_steps_is_refused():
+    ships = "".join(
+        f"  - {{id: t{i}, role: target, start: [{i * 0.5 - 8}, 5.0], goal: [{i * 0.5 - 8}, -5.0], speed_kn: 5}}\n"
+        for i in range(30)
+    )
+    err = only_error(GOOD + ships + "max_steps: 100000\n")
+    assert "max_steps" in err.problem and "ships" in err.problem
+    assert len(load(GOOD + ships + "max_steps: 1000\n").ships) == 32
+
+
+# --- policy checkpoints -------------------------------------------------------------------------------------------
+
+
+def _zip(path, entries: dict):
+    with zipfile.ZipFile(path, "w") as z:
+        for name, data in entries.items():
+            z.writestr(name, data)
+
+
+@pytest.mark.parametrize(
+    "make, problem",
+    [
+        (lambda p: p.write_bytes(b""), "empty"),
+        (lambda p: p.write_text("not a checkpoint\n"), "not a zip"),
+        (lambda p: _zip(p, {"readme.txt": "hello"}), "not one torch wrote"),
+        (lambda p: _zip(p, {"archive/data.pkl": pickle.dumps({"weights": 1}, protocol=2)}), "format key"),
+        (lambda p: _zip(p, {"archive/data.pkl": b"\x80\x02garbage"}), "format key"),
+        (lambda p: p.write_bytes((ROOT / "policies/ppo_mlp.pt").read_bytes()[:5000]), "not a zip"),
+    ],
+    ids=["empty", "text", "other zip", "other pickle", "bad pickle", "truncated"],
+)
+def test_a_policy_path_that_is_no_checkpoint_is_refused_when_validated(tmp_path, make, problem):
+    make(tmp_path / "p.pt")
+    err = only_error(GOOD.replace("speed_kn: 7.0", "speed_kn: 7.0\n    controller: policy:p.pt"), base_dir=tmp_path)
+    assert err.key == "ships[1].controller"
+    assert "p.pt is not a marine-marl checkpoint" in err.problem and problem in err.problem
+
+
+def test_a_shipped_policy_passes_the_check():
+    sc = load(GOOD.replace("speed_kn: 7.0", "speed_kn: 7.0\n    controller: policy:ppo_mlp.pt"), ROOT / "policies")
+    assert sc.ships[1].controller == "policy:ppo_mlp.pt"
+
+
+# --- fuzz: random bytes into the scenario loader ------------------------------------------------------------------
+
+
+def _mutations(rng: random.Random, seed: bytes, n: int):
+    """n byte strings: a quarter random bytes, the rest the seed with a few bytes changed (mostly to printable ones,
+    so that many still parse), inserted, deleted or copied from elsewhere in it."""
+    specials = [b"\xff", b"\x00", b"&a ", b"*a", b"[", b"{", b": ", b"\n  ", b".nan", b"1e999", b"true", b"- ", b"!!"]
+    for i in range(n):
+        if i % 4 == 0:
+            yield rng.randbytes(rng.randrange(0, 300))
+            continue
+        data = bytearray(seed)
+        for _ in range(rng.randrange(1, 4)):
+            at = rng.randrange(len(data) + 1)
+            kind = rng.randrange(5)
+            if kind == 0 and at < len(data):
+                data[at] = rng.randrange(32, 127) if rng.random() < 0.9 else rng.randrange(256)
+            elif kind == 1:
+                data[at:at] = rng.choice(specials)
+            elif kind == 2:
+                del data[at : at + rng.randrange(1, 20)]
+            else:
+                src = rng.randrange(len(seed))
+                data[at:at] = seed[src : src + rng.randrange(1, 40)]
+        yield bytes(data)
+
+
+def test_random_bytes_load_or_raise_our_error(tmp_path):
+    rng = random.Random(20240611)
+    path = tmp_path / "fuzz.yaml"
+    validated = 0  # files that got past the reader and the YAML parser to the schema and the checks
+    for data in _mutations(rng, (GOOD + "disturbances: {wind: {enabled: true}}\n").encode(), 1200):
+        path.write_bytes(data)
+        try:
+            load_scenario(path)
+        except ScenarioError as e:
+            problem = e.errors[0].problem
+            validated += not any(s in problem for s in ("invalid YAML", "UTF-8", "a mapping of keys"))
+        else:
+            validated += 1
+    assert validated > 100
+
+
+# --- charts -------------------------------------------------------------------------------------------------------
+
+
+def _square(x0, y0, x1, y1):
+    return [[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]]
+
+
+def _doc(*features, bbox=(0.0, 0.0, 0.2, 0.2)):
+    return {"type": "FeatureCollection", "bbox": list(bbox), "features": list(features)}
+
+
+def _feature(level, *rings, kind="Polygon"):
+    return {"type": "Feature", "properties": {"level": level}, "geometry": {"type": kind, "coordinates": list(rings)}}
+
+
+SMALL = _doc(_feature(1, _square(0.05, 0.0, 0.2, 0.2)), _feature(2, _square(0.08, 0.05, 0.17, 0.15)))
+
+
+def write(tmp_path, doc) -> Path:
+    path = tmp_path / "c.geojson"
+    path.write_text(doc if isinstance(doc, str) else json.dumps(doc))
+    return path
+
+
+def chart_error(tmp_path, doc) -> ChartError:
+    path = write(tmp_path, doc)
+    with pytest.raises(ChartError) as e:
+        Chart.from_geojson(path, origin=(0.1, 0.1))
+    assert str(path) in str(e.value)
+    return e.value
