@@ -4,6 +4,7 @@ import csv
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -92,3 +93,20 @@ def test_run_quiet_prints_nothing_and_an_own_episode_file_ends_it_with_the_own_s
     assert everyone["ships"]["os"]["time_s"] == own["ships"]["os"]["time_s"]  # the same own ship's voyage
     assert everyone["ships"]["ts1"]["time_s"] > own["ships"]["os"]["time_s"]  # the TS sails on, unless told
     assert own["ships"]["ts1"]["time_s"] == own["ships"]["os"]["time_s"]
+
+
+def test_track_points_are_timed_points_a_gis_reads_as_trajectories(tmp_path):
+    import geopandas as gpd
+    import pandas as pd
+
+    res = CliRunner().invoke(main, ["run", str(SCENARIOS / "table3_head_on.yaml"), "--quiet", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    rows = list(csv.DictReader(open(tmp_path / "trajectory.csv")))
+    points = gpd.read_file(tmp_path / "track_points.geojson")
+    assert len(points) == len(rows)  # one point per ship and step sailed, as trajectory.csv
+    assert set(points.geom_type) == {"Point"}
+    for ship, track in points.groupby("id"):
+        csv_track = [r for r in rows if r["ship"] == ship]
+        seconds = (pd.to_datetime(track["time"], utc=True) - pd.Timestamp(0, tz="UTC")).dt.total_seconds()
+        assert seconds.tolist() == [float(r["t"]) for r in csv_track]  # time is t_s after the epoch
+        np.testing.assert_allclose(track.geometry.x, [float(r["lon"]) for r in csv_track], atol=1e-7)

@@ -51,7 +51,8 @@ def _agents(specs) -> dict[str, str]:
 @click.option("--quiet", is_flag=True, help="Print nothing but errors and warnings: no progress bar, no summary.")
 @env_option
 def run(scenario_path, agents, seed, out_dir, quiet, env):
-    """Run one episode; write metrics.json, trajectory.csv, trajectory.geojson and episode.png into OUT.
+    """Run one episode; write metrics.json, trajectory.csv, trajectory.geojson, track_points.geojson and episode.png
+    into OUT.
 
     The episode lasts until every ship has ended; to end it with the own ship, give an --env file with
     'episode_end: own' (configs/own_episode.yaml)."""
@@ -86,7 +87,7 @@ def run(scenario_path, agents, seed, out_dir, quiet, env):
             f"closest ship {closest:.3f} nm  land {m['min_distance_to_land_nm']:.3f} nm"
             + (f"  [{verdicts}]" if verdicts else "")
         )
-    click.echo(f"wrote {out_dir}/metrics.json, trajectory.csv, trajectory.geojson, episode.png")
+    click.echo(f"wrote {out_dir}/metrics.json, trajectory.csv, trajectory.geojson, track_points.geojson, episode.png")
 
 
 @click.command()

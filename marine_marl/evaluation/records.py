@@ -1,5 +1,6 @@
-"""Write an episode to disk: metrics.json, trajectory.csv, trajectory.geojson (lon/lat) and episode.png, each
-atomically (a temporary file in the same folder, then ``os.replace``): a failed write keeps the previous file whole."""
+"""Write an episode to disk: metrics.json, trajectory.csv, trajectory.geojson (a track per ship, lon/lat),
+track_points.geojson (a timed point per ship and step, for GIS time tools) and episode.png, each atomically (a
+temporary file in the same folder, then ``os.replace``): a failed write keeps the previous file whole."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ import numpy as np
 from marine_marl.errors import InputError
 from marine_marl.evaluation.runner import Episode, episode_metrics
 
-RECORDS = ("metrics.json", "trajectory.csv", "trajectory.geojson", "episode.png")
+RECORDS = ("metrics.json", "trajectory.csv", "trajectory.geojson", "track_points.geojson", "episode.png")
 
 
 def _sailing(ep: Episode, i: int) -> np.ndarray:
@@ -78,6 +79,31 @@ def trajectory_geojson(ep: Episode, metrics: dict) -> dict:
     return {"type": "FeatureCollection", "name": ep.scenario.name, "features": features}
 
 
+def track_points_geojson(ep: Episode) -> dict:
+    """RFC 7946: a Point per ship and step (lon/lat) with the ship's id, ``t_s`` and ``time``, an ISO 8601 instant t_s
+    seconds after 1970-01-01T00:00:00Z (a scenario has no date), heading (deg) and speed (kn): a layer that time
+    sliders and trajectory libraries read (MovingPandas: ``TrajectoryCollection(gdf, "id", t="time")``)."""
+    proj = ep.scenario.chart().projection
+    features = []
+    for i, sid in enumerate(ep.ids):
+        k = _sailing(ep, i)
+        lon, lat = proj.to_lonlat(ep.pos[k, i, 0], ep.pos[k, i, 1])
+        times = np.datetime_as_string(np.round(ep.t[k] * 1000).astype("datetime64[ms]"), unit="ms", timezone="UTC")
+        for n, kk in enumerate(k):
+            properties = {
+                "id": sid,
+                "t_s": float(ep.t[kk]),
+                "time": str(times[n]),
+                "heading_deg": round(float(ep.heading_deg[kk, i]), 3),
+                "speed_kn": round(float(ep.speed_kn[kk, i]), 4),
+            }
+            point = [round(float(lon[n]), 7), round(float(lat[n]), 7)]
+            features.append(
+                {"type": "Feature", "properties": properties, "geometry": {"type": "Point", "coordinates": point}}
+            )
+    return {"type": "FeatureCollection", "name": ep.scenario.name, "features": features}
+
+
 def prepare_out_dir(out_dir: str | Path) -> list[Path]:
     """Create ``out_dir`` and check that files can be written there, before an episode is simulated for it; returns
     the records of an earlier episode that writing will overwrite. InputError naming the folder otherwise."""
@@ -124,6 +150,8 @@ def write_episode(ep: Episode, out_dir: str | Path) -> dict:
         write_trajectory_csv(ep, tmp)
     with _atomic(out / "trajectory.geojson") as tmp:
         tmp.write_text(json.dumps(trajectory_geojson(ep, metrics)) + "\n")
+    with _atomic(out / "track_points.geojson") as tmp:
+        tmp.write_text(json.dumps(track_points_geojson(ep)) + "\n")
     with _atomic(out / "episode.png") as tmp:
         plot_episode(ep, tmp)
     return metrics
