@@ -1,6 +1,7 @@
 """Bad scenario files, checkpoints and charts: each a located, clear error of the project's own (or accepted as it
 should be), never a traceback; and fuzzing of the scenario loader and the chart reader."""
 
+import copy
 import json
 import pickle
 import random
@@ -8,8 +9,11 @@ import textwrap
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
+import shapely
 
+import marine_marl.geo.chart as chart_module
 from marine_marl.errors import ChartError, ScenarioError
 from marine_marl.geo.chart import Chart
 from marine_marl.scenario import load_scenario, load_scenario_text
@@ -195,9 +199,10 @@ def _mutations(rng: random.Random, seed: bytes, n: int):
 
 def test_random_bytes_load_or_raise_our_error(tmp_path):
     rng = random.Random(20240611)
-    path = tmp_path / "fuzz.yaml"
     validated = 0  # files that got past the reader and the YAML parser to the schema and the checks
-    for data in _mutations(rng, (GOOD + "disturbances: {wind: {enabled: true}}\n").encode(), 1200):
+    seed = (GOOD + "disturbances: {wind: {enabled: true}}\n").encode()
+    for i, data in enumerate(_mutations(rng, seed, 1200)):
+        path = tmp_path / f"{i}.yaml"  # a new file each time: truncating one takes milliseconds on some filesystems
         path.write_bytes(data)
         try:
             load_scenario(path)
@@ -239,3 +244,166 @@ def chart_error(tmp_path, doc) -> ChartError:
         Chart.from_geojson(path, origin=(0.1, 0.1))
     assert str(path) in str(e.value)
     return e.value
+
+
+def test_the_small_chart_loads(tmp_path):
+    chart = Chart.from_geojson(write(tmp_path, SMALL), origin=(0.1, 0.1))
+    x, y = chart.projection.to_local(np.array([0.02, 0.06, 0.1]), np.full(3, 0.1))
+    assert chart.is_water(x, y).tolist() == [True, False, True]  # sea, land, lake
+
+
+def _with(path: str, value):
+    """SMALL with the value at ``path`` (keys and indices split by dots) replaced."""
+    doc = copy.deepcopy(SMALL)
+    *head, last = [int(k) if k.isdigit() else k for k in path.split(".")]
+    target = doc
+    for k in head:
+        target = target[k]
+    target[last] = value
+    return doc
+
+
+@pytest.mark.parametrize(
+    "path, value, key, problem",
+    [
+        ("features.0.properties.level", "1", "features[0].properties.level", "integer 'level'"),
+        ("features.0.properties.level", [1], "features[0].properties.level", "integer 'level'"),
+        ("features.0.properties.level", float("inf"), None, "Infinity is not a number"),
+        ("features.0.properties.level", True, "features[0].properties.level", "integer 'level'"),
+        ("features.0.properties.level", 1.5, "features[0].properties.level", "integer 'level'"),
+        ("features.1.properties.level", 7, "features[1].properties.level", "integer 'level'"),
+        ("features.0.geometry.coordinates.0.1.0", float("nan"), None, "NaN is not a number"),
+        ("features.0.geometry.coordinates.0.1.0", "0.2", "features[0].geometry.coordinates", "finite numbers"),
+        ("features.0.geometry.coordinates.0.1", [0.2], "features[0].geometry.coordinates", "[lon, lat]"),
+        ("features.0.geometry.coordinates.0.2.1", 95.0, "features[0].geometry.coordinates", "off the globe"),
+        ("features.0.geometry.coordinates.0.2.0", -181.0, "features[0].geometry.coordinates", "off the globe"),
+        ("features.0.geometry.coordinates.0", [[0, 0], [1, 1]], "features[0].geometry.coordinates", "4 [lon, lat]"),
+        ("features.0.geometry.type", "Polygonal", "features[0].geometry.type", "Polygon or MultiPolygon"),
+        ("features.0.geometry.type", "Point", "features[0].geometry.type", "Polygon or MultiPolygon"),
+        ("features.0.geometry", None, "features[0].geometry.type", "Polygon or MultiPolygon"),
+        ("features.0.properties", None, "features[0].properties.level", "integer 'level'"),
+        ("features.0", 5, "features[0]", "GeoJSON Feature"),
+        ("bbox", ["0", "0", "0.2", "0.2"], "bbox", "finite numbers"),
+        ("bbox", [0, 0, 0.2], "bbox", "finite numbers"),
+        ("bbox", [0.2, 0, 0, 0.2], "bbox", "min below max"),
+        ("bbox", [0, 89.9, 0.2, 90.1], "bbox", "lat within ±90"),
+        ("bbox", [179.9, 0, 180.1, 0.2], "bbox", "lon within ±180"),
+        ("name", 5, "name", "text"),
+    ],
+)
+def test_a_bad_chart_is_a_located_clear_error(tmp_path, path, value, key, problem):
+    err = chart_error(tmp_path, json.dumps(_with(path, value)))  # json.dumps writes NaN and Infinity as given
+    assert err.key == key
+    assert problem in err.problem
+
+
+def test_self_intersecting_polygons_of_one_level_are_made_valid(tmp_path):
+    # Two bow-ties of land: GEOS cannot overlay them as they are; make_valid reads each as its two triangles.
+    bow = [[0.05, 0.05], [0.15, 0.15], [0.15, 0.05], [0.05, 0.15], [0.05, 0.05]]
+    small_bow = [[0.01, 0.01], [0.04, 0.04], [0.04, 0.01], [0.01, 0.04], [0.01, 0.01]]
+    chart = Chart.from_geojson(write(tmp_path, _doc(_feature(1, bow), _feature(1, small_bow))), origin=(0.1, 0.1))
+    lon = np.array([0.13, 0.07, 0.1, 0.02, 0.18])  # in one triangle, the other, above the crossing, small bow, sea
+    lat = np.array([0.1, 0.1, 0.13, 0.025, 0.1])
+    assert chart.is_water(*chart.projection.to_local(lon, lat)).tolist() == [False, False, True, False, True]
+    assert shapely.is_valid(chart.water)
+
+
+def test_a_chart_too_large_or_not_utf8_is_a_clear_error(tmp_path, monkeypatch):
+    path = tmp_path / "c.geojson"
+    path.write_bytes(b'{"type": "FeatureCollection", "name": "caf\xe9"}')
+    with pytest.raises(ChartError, match="not UTF-8"):
+        Chart.from_geojson(path, origin=(0, 0))
+    monkeypatch.setattr(chart_module, "MAX_CHART_BYTES", 1000)  # the real limit is 64 MB
+    path.write_text(json.dumps(SMALL) + " " * 1000)
+    with pytest.raises(ChartError, match="larger than 1,000 bytes"):
+        Chart.from_geojson(path, origin=(0, 0))
+
+
+def test_deeply_nested_json_is_a_clear_error(tmp_path):
+    err = chart_error(tmp_path, "[" * 100_000 + "]" * 100_000)
+    assert "nested too deep" in err.problem
+
+
+# --- fuzz: mutated charts -----------------------------------------------------------------------------------------
+
+GARBAGE = [
+    None,
+    True,
+    False,
+    0,
+    -1,
+    7,
+    1.5,
+    1e308,
+    -1e308,
+    float("nan"),
+    float("inf"),
+    10**400,
+    "",
+    "Polygon",
+    "MultiPolygon",
+    "Feature",
+    [],
+    {},
+    [[]],
+    [[[]]],
+    [[[0, 0]]],
+    [0, 0],
+    {"type": "Polygon"},
+    {"type": "Feature"},
+    [[[[0.1, 0.1], [0.2, 0.1], [0.1, 0.2], [0.2, 0.2], [0.1, 0.1]]]],
+]
+
+
+def _paths(node, prefix=()):
+    """Every (path to a value) in a JSON tree."""
+    yield prefix
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _paths(v, (*prefix, k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _paths(v, (*prefix, i))
+
+
+def _mutate(rng: random.Random, doc):
+    """``doc`` with one to three values replaced by garbage, deleted, duplicated, or nested in garbage."""
+    doc = copy.deepcopy(doc)
+    for _ in range(rng.randrange(1, 4)):
+        paths = list(_paths(doc))[1:]
+        if not paths:
+            return rng.choice(GARBAGE)
+        *head, last = rng.choice(paths)
+        parent = doc
+        for k in head:
+            parent = parent[k]
+        kind = rng.randrange(6)
+        if kind == 0 and isinstance(parent, dict):
+            del parent[last]
+        elif kind == 1 and isinstance(parent, list):
+            parent.insert(last, copy.deepcopy(parent[last]))
+        elif kind == 2:
+            parent[last] = [parent[last]] if rng.random() < 0.5 else {"x": parent[last]}
+        elif kind == 3 and type(parent[last]) in (int, float):
+            parent[last] = parent[last] * rng.choice([-1, 10, 1e6, 1e300]) + rng.uniform(-1, 1)
+        else:
+            parent[last] = copy.deepcopy(rng.choice(GARBAGE))
+    return doc
+
+
+def test_mutated_charts_load_or_raise_our_error(tmp_path):
+    rng = random.Random(7)
+    loaded = 0
+    for i in range(2400):
+        text = json.dumps(_mutate(rng, SMALL))
+        if i % 8 == 0:  # and some text no longer JSON, or JSON of another shape
+            at = rng.randrange(len(text))
+            text = text[:at] + rng.choice(["", "]", "{", '"', "NaN", "-", "1e999", "\\u0000"]) + text[at + 1 :]
+        path = tmp_path / f"{i}.geojson"  # a new file each time: truncating one takes milliseconds on some filesystems
+        path.write_text(text)
+        try:
+            Chart.from_geojson(path, origin=(0.1, 0.1))
+            loaded += 1
+        except ChartError:
+            pass
+    assert loaded > 100  # many mutations leave a chart: the reader is exercised past its checks

@@ -9,18 +9,84 @@ edge bounds the world, so it is an obstacle like any shore.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
-import geopandas as gpd
 import numpy as np
 import shapely
+import shapely.geometry
 from shapely.geometry import box as shapely_box
 
-from marine_marl.errors import ChartError
+from marine_marl.errors import ChartError, InputError, read_text_file
 from marine_marl.geo.projection import LocalProjection
+
+MAX_CHART_BYTES = 64_000_000  # the shipped charts are 3-140 KB
+GSHHG_LEVELS = (1, 2, 3, 4)  # land, lake, island in a lake, pond on such an island (maps/README.md)
+
+
+def _not_a_number(constant: str):
+    raise ValueError(f"{constant} is not a number GeoJSON allows")
+
+
+def _is_number(v) -> bool:
+    """A finite JSON number: true and false are not (Python counts them as ints); an int of any size is."""
+    return type(v) is int or (type(v) is float and math.isfinite(v))
+
+
+def _read_feature(feature, file: str, key: str) -> tuple[int, shapely.Geometry]:
+    """(level, geometry) of a chart feature; ChartError at ``key`` (``features[3]``) and below when it is not a
+    Polygon or MultiPolygon of lon/lat positions with a GSHHG level."""
+
+    def refuse(problem, sub=""):
+        raise ChartError(problem, file=file, key=key + sub)
+
+    if not isinstance(feature, dict) or feature.get("type") != "Feature":
+        refuse("expected a GeoJSON Feature, {type: Feature, properties: ..., geometry: ...}")
+    properties = feature.get("properties")
+    level = properties.get("level") if isinstance(properties, dict) else None
+    if type(level) is not int or level not in GSHHG_LEVELS:
+        refuse(
+            f"every feature needs an integer 'level' property (GSHHG level: 1 land, 2 lake, 3 island in a lake, "
+            f"4 pond on such an island), got {level!r}",
+            ".properties.level",
+        )
+    geometry = feature.get("geometry")
+    kind = geometry.get("type") if isinstance(geometry, dict) else None
+    if kind not in ("Polygon", "MultiPolygon"):
+        refuse(f"every feature must be a Polygon or MultiPolygon, got {kind!r}", ".geometry.type")
+    coords = geometry.get("coordinates")
+    polygons = [coords] if kind == "Polygon" else coords
+    if not isinstance(polygons, list) or not all(isinstance(rings, list) for rings in polygons):
+        refuse(f"a {kind}'s coordinates must be lists of rings", ".geometry.coordinates")
+    for rings in polygons:
+        for ring in rings:
+            if not isinstance(ring, list) or len(ring) < 4:
+                refuse("every ring needs at least 4 [lon, lat] positions, the last the first", ".geometry.coordinates")
+            for p in ring:
+                if not (isinstance(p, list) and len(p) in (2, 3) and all(map(_is_number, p))):
+                    refuse(f"a position must be [lon, lat] in finite numbers, got {p!r}", ".geometry.coordinates")
+                if not (-180.0 <= p[0] <= 180.0 and -90.0 <= p[1] <= 90.0):
+                    refuse(
+                        f"[lon, lat] {p!r} is off the globe: lon within ±180, lat within ±90", ".geometry.coordinates"
+                    )
+    try:
+        geom = shapely.geometry.shape(geometry)
+    except (ValueError, TypeError, shapely.errors.GEOSException) as e:
+        refuse(f"malformed GeoJSON geometry: {e}", ".geometry")
+    return level, _polygonal(geom)
+
+
+def _polygonal(geom: shapely.Geometry) -> shapely.Geometry:
+    """``geom``, made valid where it is not: GEOS cannot overlay a self-intersecting ring (a bow-tie where a coast
+    was clipped or hand-drawn), and make_valid reads it as the areas it outlines (a bow-tie: two triangles). Lines and
+    points a collapsed ring leaves have no area and are dropped. A valid geometry is kept as it is."""
+    if shapely.is_valid(geom):
+        return geom
+    parts = shapely.get_parts(shapely.get_parts(shapely.make_valid(geom)))
+    return shapely.union_all(parts[shapely.get_type_id(parts) == shapely.GeometryType.POLYGON])
 
 
 def _boundary_segments(geom) -> np.ndarray:
@@ -59,50 +125,62 @@ class Chart:
 
     @classmethod
     def from_geojson(cls, path: str | Path, origin: tuple[float, float]) -> Chart:
-        """Read a chart file and project it to the local plane at ``origin`` = (lat, lon)."""
+        """Read a chart file and project it to the local plane at ``origin`` = (lat, lon). ChartError naming the file
+        and the key for a file that is missing, too large, not UTF-8 or JSON, or not a chart as maps/README.md has it:
+        polygons of GSHHG levels 1-4 with finite lon/lat coordinates within their ranges."""
         path = Path(path)
+        file = str(path)
         if not path.is_file():
-            raise ChartError("map file not found", file=str(path))
+            raise ChartError("map file not found", file=file)
         try:
-            doc = json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as e:
-            raise ChartError(f"not valid JSON: {e}", file=str(path)) from None
+            text = read_text_file(path, "chart file", MAX_CHART_BYTES)
+        except InputError as e:
+            raise ChartError(e.problem, file=file, line=e.line) from None
+        try:
+            doc = json.loads(text, parse_constant=_not_a_number)
+        except ValueError as e:  # JSONDecodeError, NaN and Infinity, an integer of over 4,300 digits
+            raise ChartError(f"not valid JSON: {e}", file=file) from None
+        except RecursionError:
+            raise ChartError("not valid JSON: arrays or objects nested too deep", file=file) from None
         if not isinstance(doc, dict) or doc.get("type") != "FeatureCollection":
-            raise ChartError("expected a GeoJSON FeatureCollection", file=str(path), key="type")
+            raise ChartError("expected a GeoJSON FeatureCollection", file=file, key="type")
+        name = doc.get("name", path.stem)
+        if not isinstance(name, str):
+            raise ChartError(f"must be text, got {name!r}", file=file, key="name")
         features = doc.get("features")
         if not isinstance(features, list) or not features:
-            raise ChartError("a FeatureCollection with at least one feature is needed", file=str(path), key="features")
-        try:
-            gdf = gpd.GeoDataFrame.from_features(features, crs="EPSG:4326")
-        except (ValueError, TypeError, KeyError, AttributeError, IndexError, shapely.errors.GEOSException) as e:
-            raise ChartError(f"malformed GeoJSON feature: {e}", file=str(path), key="features") from None
-        if "level" not in gdf.columns or gdf["level"].isna().any():
+            raise ChartError("a FeatureCollection with at least one feature is needed", file=file, key="features")
+        levels, geoms = zip(*(_read_feature(f, file, f"features[{i}]") for i, f in enumerate(features)))
+        levels, geoms = np.array(levels), np.array(geoms, dtype=object)
+        bbox = doc["bbox"] if "bbox" in doc else list(shapely.total_bounds(geoms))
+        if "bbox" in doc and not (isinstance(bbox, list) and len(bbox) == 4 and all(map(_is_number, bbox))):
             raise ChartError(
-                "every feature needs an integer 'level' property (GSHHG level)",
-                file=str(path),
-                key="features[].properties.level",
+                f"must be [lon_min, lat_min, lon_max, lat_max] in finite numbers, got {bbox!r}", file=file, key="bbox"
             )
-        if gdf.geometry.isna().any() or not gdf.geom_type.isin(["Polygon", "MultiPolygon"]).all():
+        if not (-180.0 <= bbox[0] < bbox[2] <= 180.0 and -90.0 <= bbox[1] < bbox[3] <= 90.0):
             raise ChartError(
-                "every feature must be a Polygon or MultiPolygon", file=str(path), key="features[].geometry"
+                f"must be [lon_min, lat_min, lon_max, lat_max], min below max, lon within ±180, lat within "
+                f"±90; got {bbox!r}",
+                file=file,
+                key="bbox",
             )
-        bbox = doc.get("bbox", list(gdf.total_bounds))
-        if not (isinstance(bbox, list) and len(bbox) == 4 and bbox[0] < bbox[2] and bbox[1] < bbox[3]):
-            raise ChartError("bbox must be [lon_min, lat_min, lon_max, lat_max]", file=str(path), key="bbox")
 
         proj = LocalProjection(*origin)
 
         def to_local(geom):
             return shapely.transform(geom, lambda xy: np.column_stack(proj.to_local(xy[:, 0], xy[:, 1])))
 
-        box_ll = shapely.segmentize(shapely_box(*bbox), 0.005)  # densify: the box edge bends in the local plane
-        box = to_local(box_ll)
-        water = box
-        for level in sorted(gdf["level"].astype(int).unique()):
-            layer = to_local(shapely.make_valid(shapely.union_all(gdf.geometry[gdf["level"] == level].values)))
-            water = water.difference(layer) if level % 2 == 1 else water.union(layer.intersection(box))
-        water = shapely.make_valid(water)
-        return cls(name=doc.get("name", path.stem), water=water, box=box, projection=proj, source=str(path))
+        try:
+            box_ll = shapely.segmentize(shapely_box(*bbox), 0.005)  # densify: the box edge bends in the local plane
+            box = to_local(box_ll)
+            water = box
+            for level in sorted(set(levels.tolist())):
+                layer = to_local(shapely.make_valid(shapely.union_all(geoms[levels == level])))
+                water = water.difference(layer) if level % 2 == 1 else water.union(layer.intersection(box))
+            water = shapely.make_valid(water)
+        except shapely.errors.GEOSException as e:
+            raise ChartError(f"its polygons cannot be combined into a chart: {e}", file=file, key="features") from None
+        return cls(name=name, water=water, box=box, projection=proj, source=file)
 
     # --- queries --------------------------------------------------------------------------------------------------
     @cached_property
