@@ -407,3 +407,24 @@ def test_mutated_charts_load_or_raise_our_error(tmp_path):
         except ChartError:
             pass
     assert loaded > 100  # many mutations leave a chart: the reader is exercised past its checks
+
+
+# --- plots of user strings ----------------------------------------------------------------------------------------
+
+TEX = r"$\undefinedmacro$ 50% a_b^c {x} \\"
+
+
+def test_a_scenario_name_with_tex_specials_is_plotted_as_text(tmp_path):
+    from marine_marl.viz.scenario_plot import plot_scenario
+
+    plot_scenario(load(GOOD.replace("name: t", f"name: '{TEX}'")), tmp_path / "s.png")
+    assert (tmp_path / "s.png").stat().st_size > 0
+
+
+def test_an_episode_of_a_scenario_named_with_tex_specials_writes_every_record(tmp_path):
+    from marine_marl.evaluation.records import RECORDS, write_episode
+    from marine_marl.evaluation.runner import run_episode
+
+    ep = run_episode(load(GOOD.replace("name: t", f"name: '{TEX}'\nmax_steps: 3")))
+    write_episode(ep, tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(RECORDS)

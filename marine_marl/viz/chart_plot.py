@@ -11,6 +11,9 @@ import shapely
 LAND = "#d9c9a3"
 WATER = "#dcecf5"
 SHORE = "#8a7a55"
+# Text as given: a scenario's name or a path may hold $ or \, which mathtext (or TeX, if a matplotlibrc asks for it)
+# would read as markup and fail on when the figure is saved.
+PLAIN_TEXT = {"parse_math": False, "usetex": False}
 
 
 def draw_chart(ax, chart, extent=None):
@@ -45,7 +48,15 @@ def draw_ship(ax, x, y, heading_deg, label, color, size_nm):
     )
     poly = ax.fill(hull[:, 0], hull[:, 1], color=color, zorder=5)
     text = ax.annotate(
-        label, (x, y), xytext=(6, 6), textcoords="offset points", fontsize=9, color=color, zorder=6, weight="bold"
+        label,
+        (x, y),
+        xytext=(6, 6),
+        textcoords="offset points",
+        fontsize=9,
+        color=color,
+        zorder=6,
+        weight="bold",
+        **PLAIN_TEXT,
     )
     return [*poly, text]
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from marine_marl.viz.chart_plot import draw_chart, draw_ship, extent_around, ship_colors
+from marine_marl.viz.chart_plot import PLAIN_TEXT, draw_chart, draw_ship, extent_around, ship_colors
 
 
 def plot_episode(ep, out_path, mark_every_s: float = 100.0, margin_nm: float = 1.0):
@@ -35,7 +35,7 @@ def plot_episode(ep, out_path, mark_every_s: float = 100.0, margin_nm: float = 1
             )
         ax.plot(*ep.scenario.ships[i].goal, marker="*", ms=11, color=color, zorder=4)
         draw_ship(ax, *ep.pos[k[-1], i], ep.heading_deg[k[-1], i], f"{sid} ({ep.outcome[i]})", color, size)
-    ax.set_title(f"{ep.scenario.name}: tracks, marks every {mark_every_s:g} s")
+    ax.set_title(f"{ep.scenario.name}: tracks, marks every {mark_every_s:g} s", **PLAIN_TEXT)
     ax.grid(True, lw=0.3, alpha=0.5)
 
     own = next(i for i, s in enumerate(ep.scenario.ships) if s.role == "own")
@@ -67,7 +67,7 @@ def plot_episode(ep, out_path, mark_every_s: float = 100.0, margin_nm: float = 1
     ax_v.set_ylim(0, 21)
     ax_v.legend(fontsize=8, loc="lower right")
     ax_v.grid(True, lw=0.3)
-    ax_r.set_title(f"own ship {ep.ids[own]}")
+    ax_r.set_title(f"own ship {ep.ids[own]}", **PLAIN_TEXT)
     fig.tight_layout()
     Path(out_path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out_path, dpi=110)

@@ -8,7 +8,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from marine_marl.sensing.action_area import ActionAreaConfig, action_area_radius
-from marine_marl.viz.chart_plot import draw_chart, draw_circle, draw_ship, extent_around, ship_colors
+from marine_marl.viz.chart_plot import PLAIN_TEXT, draw_chart, draw_circle, draw_ship, extent_around, ship_colors
 
 
 def plot_scenario(scenario, out_path, margin_nm: float = 1.5):
@@ -25,7 +25,7 @@ def plot_scenario(scenario, out_path, margin_nm: float = 1.5):
         draw_ship(ax, *ship.start, ship.heading_deg, f"{ship.id} {ship.speed_kn:g} kn", color, size)
         if ship.role == "own":
             draw_circle(ax, *ship.start, float(action_area_radius(ship.speed_kn, ActionAreaConfig())), color)
-    ax.set_title(f"{scenario.name}" + (f" — {scenario.map}" if scenario.map else " — open water"))
+    ax.set_title(f"{scenario.name}" + (f" — {scenario.map}" if scenario.map else " — open water"), **PLAIN_TEXT)
     ax.grid(True, lw=0.3, alpha=0.5)
     fig.tight_layout()
     Path(out_path).parent.mkdir(parents=True, exist_ok=True)
