@@ -246,3 +246,10 @@ def test_weights_that_are_not_tensors_are_refused(tmp_path):
     with pytest.raises(InputError, match="mapping of names to dense tensors") as e:
         load_checkpoint(path)
     assert e.value.key == "weights"
+
+
+def test_an_empty_file_is_not_a_checkpoint(tmp_path):
+    empty = tmp_path / "empty.pt"
+    empty.write_bytes(b"")
+    with pytest.raises(InputError, match="not a readable checkpoint"):
+        load_checkpoint(empty)

@@ -86,7 +86,7 @@ def load_checkpoint(path, expect: Layout | None = None) -> dict:
         ) from None
     except Exception as e:  # torch raises many kinds for a file that is not a checkpoint
         raise InputError(
-            f"not a readable checkpoint ({type(e).__name__}: {str(e).splitlines()[0][:200]})", file=str(path)
+            f"not a readable checkpoint ({type(e).__name__}: {(str(e).splitlines() or [''])[0][:200]})", file=str(path)
         ) from None
     if not isinstance(ck, dict) or ck.get("format") != FORMAT:
         found = ck.get("format") if isinstance(ck, dict) else type(ck).__name__
