@@ -143,6 +143,8 @@ def test_an_interrupt_terminates_the_workers(tmp_path, monkeypatch, interrupt):
     before = signal.getsignal(signal.SIGTERM)
     with pytest.raises(KeyboardInterrupt):
         bm.run_benchmark(SET, ["apf"], tmp_path, workers=1, chunk=1, progress=progress)
+    for p in workers:
+        p.join(60)  # a worker left to finish its job would exit 0, not by SIGTERM
     assert [p.exitcode for p in workers] == [-signal.SIGTERM]  # terminated in the second job, not waited for
     assert signal.getsignal(signal.SIGTERM) is before
     assert sorted(p.name for p in (tmp_path / "episodes").iterdir()) == ["apf_ts1_000.json"]
