@@ -7,8 +7,8 @@ from pathlib import Path
 
 import gymnasium as gym
 
+from marine_marl.env.checks import check_seed
 from marine_marl.env.parallel import MarineParallelEnv
-from marine_marl.env.world import check_seed
 from marine_marl.errors import InputError
 from marine_marl.scenario import Scenario
 

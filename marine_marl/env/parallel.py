@@ -38,8 +38,9 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from marine_marl.env.checks import check_seed
 from marine_marl.env.config import env_config
-from marine_marl.env.world import Outcome, World, check_seed
+from marine_marl.env.world import Outcome, World
 from marine_marl.errors import InputError
 from marine_marl.scenario import Scenario, load_scenario
 from marine_marl.sensing.encounter import Compliance, Encounter

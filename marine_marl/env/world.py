@@ -20,6 +20,7 @@ import numpy as np
 from marine_marl.controllers import EXTERNAL, make_controllers
 from marine_marl.controllers.base import ShipView
 from marine_marl.env import events, route
+from marine_marl.env.checks import check_seed, step_inputs
 from marine_marl.env.commands import TransitAutopilot, authorised_speed
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.events import Outcome
@@ -40,17 +41,7 @@ from marine_marl.vessel.disturbances import weather_array
 from marine_marl.vessel.dynamics import ShipState, ground_velocity, vessel_params
 from marine_marl.vessel.dynamics import step as dynamics_step
 
-__all__ = ["Outcome", "StepResult", "World", "check_seed"]
-
-
-def check_seed(seed, key: str = "seed") -> int:
-    """``seed`` as an int; InputError at ``key`` unless it is a non-negative integer (Python's or numpy's, not bool:
-    a float would be truncated silently, a negative one is refused by numpy's SeedSequence)."""
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
-        raise InputError(f"a seed must be a non-negative integer, got {seed!r} ({type(seed).__name__})", key=key)
-    if seed < 0:
-        raise InputError(f"a seed must be a non-negative integer, got {seed}", key=key)
-    return int(seed)
+__all__ = ["Outcome", "StepResult", "World"]
 
 
 @dataclass(eq=False)
@@ -219,20 +210,8 @@ class World:
         """
         if self.state is None:
             raise InputError("World.step() before World.reset(): reset the world first")
-        shape = self.real.shape
-        if driven is not None:
-            driven = np.asarray(driven)
-            if driven.shape != shape or driven.dtype.kind not in "biuf":
-                raise InputError(f"driven must be a (B, N) = {shape} mask, got {driven.dtype} of shape {driven.shape}")
-            if actions is None and driven.any():
-                raise InputError("World.step(): driven ships need actions")
-        if actions is not None:
-            actions = np.asarray(actions)
-            if actions.shape != (*shape, 2) or actions.dtype.kind not in "biuf":  # no broadcasting of a wrong shape
-                raise InputError(
-                    f"actions must be (B, N, 2) = {(*shape, 2)} numbers, got {actions.dtype} of shape {actions.shape}"
-                )
-        driven = np.zeros(self.real.shape, bool) if driven is None else np.asarray(driven, bool) & self.active
+        actions, driven = step_inputs(actions, driven, self.real.shape)
+        driven = driven & self.active  # a new array: the caller keeps its own
         self._command(actions, driven)
         dynamics_step(
             self.state,
