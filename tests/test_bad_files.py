@@ -5,46 +5,20 @@ import copy
 import json
 import pickle
 import random
-import textwrap
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 import shapely
+from scenario_text import GOOD, load, only_error
 
 import marine_marl.geo.chart as chart_module
 from marine_marl.errors import ChartError, ScenarioError
 from marine_marl.geo.chart import Chart
-from marine_marl.scenario import load_scenario, load_scenario_text
+from marine_marl.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
-
-GOOD = """\
-name: t
-ships:
-  - id: os
-    role: own
-    start: [0.0, -2.0]
-    goal: [0.0, 3.0]
-    speed_kn: 14.0
-  - id: ts1
-    role: target
-    start: [0.0, 3.0]
-    goal: [0.0, -3.0]
-    speed_kn: 7.0
-"""
-
-
-def load(text, base_dir=None):
-    return load_scenario_text(textwrap.dedent(text), file="t.yaml", base_dir=base_dir)
-
-
-def only_error(text, base_dir=None):
-    with pytest.raises(ScenarioError) as e:
-        load(text, base_dir)
-    assert len(e.value.errors) == 1, e.value
-    return e.value.errors[0]
 
 
 # --- scenario numbers ---------------------------------------------------------------------------------------------

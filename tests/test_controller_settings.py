@@ -1,36 +1,20 @@
 """Scripted controllers take their settings from a scenario file: ``controller: {name: dwa, horizon_s: 90, ...}``."""
 
-import textwrap
-
 import pytest
 import yaml
+from scenario_text import GOOD
+from scenario_text import load as load_text
 
 from marine_marl.cli.config import show_text
 from marine_marl.controllers import SCRIPTED, controller_kwargs, settings_models
 from marine_marl.env import World
 from marine_marl.errors import ScenarioError
-from marine_marl.scenario import load_scenario_text
-
-SCENARIO = """\
-name: t
-ships:
-  - id: os
-    role: own
-    start: [0.0, -2.0]
-    goal: [0.0, 3.0]
-    speed_kn: 14.0
-    controller: {CONTROLLER}
-  - id: ts1
-    role: target
-    start: [0.0, 3.0]
-    goal: [0.0, -3.0]
-    speed_kn: 7.0
-    controller: dwa
-"""
 
 
 def load(controller: str):
-    return load_scenario_text(textwrap.dedent(SCENARIO.replace("{CONTROLLER}", controller)), file="t.yaml")
+    """GOOD with the own ship's controller on its line 8, and a dwa TS with its defaults."""
+    own = GOOD.replace("    speed_kn: 14.0", f"    speed_kn: 14.0\n    controller: {controller}")
+    return load_text(own.replace("    speed_kn: 7.0", "    speed_kn: 7.0\n    controller: dwa"))
 
 
 def test_a_scripted_controller_takes_its_settings_from_the_scenario():

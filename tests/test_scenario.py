@@ -1,44 +1,18 @@
 """Scenario loading: normalisation, and a located, clear error for every kind of bad input."""
 
 import json
-import textwrap
 from pathlib import Path
 
 import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scenario_text import GOOD, load, only_error
 
 from marine_marl.errors import MarineMarlError, ScenarioError
 from marine_marl.scenario import load_scenario, load_scenario_text
 
 MAPS = Path(__file__).resolve().parent.parent / "maps"
-
-GOOD = """\
-name: t
-ships:
-  - id: os
-    role: own
-    start: [0.0, -2.0]
-    goal: [0.0, 3.0]
-    speed_kn: 14.0
-  - id: ts1
-    role: target
-    start: [0.0, 3.0]
-    goal: [0.0, -3.0]
-    speed_kn: 7.0
-"""
-
-
-def load(text, base_dir=None):
-    return load_scenario_text(textwrap.dedent(text), file="t.yaml", base_dir=base_dir)
-
-
-def only_error(text, base_dir=None):
-    with pytest.raises(ScenarioError) as e:
-        load(text, base_dir)
-    assert len(e.value.errors) == 1, e.value
-    return e.value.errors[0]
 
 
 def test_defaults_and_heading_toward_goal():
