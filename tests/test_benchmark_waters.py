@@ -19,7 +19,7 @@ TS_COUNTS = (2, 4, 6)
 D_COL = 0.136
 CLEARANCE_NM = 0.25
 MIN_SEPARATION_KM = 250.0  # as maps/build_benchmark_waters.py
-VERIFICATION = {  # lon_min, lat_min, lon_max, lat_max (DESIGN.md, Data)
+VERIFICATION = {  # lon_min, lat_min, lon_max, lat_max (the verification charts, maps/README.md)
     "nanjing_zhenjiang": (118.55, 31.85, 119.75, 32.45),
     "quanzhou": (118.45, 24.50, 119.10, 25.10),
     "zhanjiang": (110.10, 20.80, 110.80, 21.50),

@@ -111,7 +111,7 @@ def load_scenario_text(text: str, file: str = "<string>", base_dir: Path | None 
             for err in e.errors()
         ]
         raise ScenarioError(errors) from None
-    scenario._base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
+    scenario.read_from(Path(base_dir) if base_dir is not None else Path.cwd())
     errors += _check_semantics(scenario, file, index)
     if errors:
         raise ScenarioError(errors)

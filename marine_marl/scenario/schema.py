@@ -181,6 +181,11 @@ class Scenario(_Strict):
                 self._chart = Chart.from_geojson(self.map_path, (self.origin.lat, self.origin.lon))
         return self._chart
 
+    def read_from(self, base_dir: Path) -> Scenario:
+        """This scenario, its relative paths (map, ``policy:PATH``) read from ``base_dir``: its file's folder."""
+        self._base_dir = Path(base_dir)
+        return self
+
     def with_chart(self, chart: Chart) -> Scenario:
         """A copy of the scenario whose ``chart()`` is ``chart`` instead of what ``map`` names: generated waters, or
         a chart built in code, which have no file."""
