@@ -113,3 +113,27 @@ def test_schema_lists_every_key():
     assert {"name", "map", "origin", "dt_s", "max_steps", "disturbances", "ships"} <= set(doc["properties"])
     ship = doc["$defs"]["Ship"]["properties"]
     assert {"id", "role", "vessel", "start", "goal", "waypoints", "heading_deg", "speed_kn", "controller"} <= set(ship)
+
+
+def test_schema_checks_every_shipped_scenario_and_catches_a_misspelt_controller_or_vessel():
+    import jsonschema
+    import yaml
+
+    doc = json.loads(run("scenario", "schema").output)
+    assert doc["$schema"] == "https://json-schema.org/draft/2020-12/schema"
+    validator = jsonschema.Draft202012Validator(doc)
+    paths = sorted(SCENARIOS.glob("*.yaml"))
+    for path in paths:
+        assert not list(validator.iter_errors(yaml.safe_load(path.read_text()))), path
+    good = yaml.safe_load(paths[0].read_text())
+    for key, value in (
+        ("controller", "colreg"),
+        ("controller", {"name": "colreg"}),
+        ("controller", "policy:"),
+        ("vessel", "tanker9000"),
+    ):
+        bad = {**good, "ships": [{**good["ships"][0], key: value}, *good["ships"][1:]]}
+        assert list(validator.iter_errors(bad)), (key, value)
+    for value in ("colregs", "policy:policies/ppo_gru.pt", {"name": "dwa", "horizon_s": 90}):
+        ok = {**good, "ships": [{**good["ships"][0], "controller": value}, *good["ships"][1:]]}
+        assert not list(validator.iter_errors(ok)), value

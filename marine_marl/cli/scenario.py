@@ -70,6 +70,6 @@ def plot(path, out):
 @scenario.command()
 def schema():
     """Print the JSON Schema of scenario files (for editor completion and checking)."""
-    from marine_marl.scenario import Scenario
+    from marine_marl.scenario.schema import json_schema
 
-    click.echo(json.dumps(Scenario.model_json_schema(), indent=2))
+    click.echo(json.dumps(json_schema(), indent=2))

@@ -21,7 +21,9 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from marine_marl.controllers import CONTROLLER_NAMES, POLICY_PREFIX, SCRIPTED
 from marine_marl.geo.chart import Chart
+from marine_marl.vessel import vessel_type_names
 from marine_marl.vessel.disturbances import Disturbances
 
 # Numbers are strict: pydantic would read a YAML true as 1 and a quoted '7' as 7. StrictFloat still takes an int.
@@ -192,3 +194,18 @@ class Scenario(_Strict):
         scenario = self.model_copy()
         scenario._chart = chart
         return scenario
+
+
+def json_schema() -> dict:
+    """The JSON Schema (draft 2020-12) of scenario files, for editors: the pydantic schema with the controller and
+    vessel names spelled out, so that a misspelt ``controller: colreg`` is caught while typing."""
+    doc = {"$schema": "https://json-schema.org/draft/2020-12/schema", **Scenario.model_json_schema()}
+    ship = doc["$defs"]["Ship"]["properties"]
+    scripted = {"enum": list(SCRIPTED)}
+    ship["controller"]["anyOf"] = [
+        {"enum": list(CONTROLLER_NAMES)},
+        {"type": "string", "pattern": f"^{POLICY_PREFIX}.+"},
+        {"type": "object", "required": ["name"], "properties": {"name": scripted}},
+    ]
+    ship["vessel"]["enum"] = vessel_type_names()
+    return doc
