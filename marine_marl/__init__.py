@@ -15,3 +15,14 @@ def parallel_env(scenario, render_mode=None, **overrides):
     from marine_marl.env import parallel_env as _make
 
     return _make(scenario, render_mode=render_mode, **overrides)
+
+
+def _register() -> None:
+    """``gymnasium.make("marine_marl/MarineGym-v0", scenario=PATH, ...)``: the single-agent view (``MarineGymEnv``)."""
+    import gymnasium
+
+    if "marine_marl/MarineGym-v0" not in gymnasium.registry:
+        gymnasium.register(id="marine_marl/MarineGym-v0", entry_point="marine_marl.env.gym:MarineGymEnv")
+
+
+_register()

@@ -34,6 +34,22 @@ def test_gymnasium_wrapper_passes_check_env():
     check_env(MarineGymEnv(ROOT / "scenarios/table3_head_on.yaml"), skip_render_check=True)
 
 
+def test_gymnasium_make_finds_the_registered_env_and_normalised_actions_span_the_box():
+    import gymnasium
+
+    env = gymnasium.make(
+        "marine_marl/MarineGym-v0", scenario=ROOT / "scenarios/table3_head_on.yaml", normalize_actions=True
+    )
+    check_env(env.unwrapped, skip_render_check=True)
+    assert env.action_space.low.tolist() == [-1.0, -1.0]
+    assert env.action_space.high.tolist() == [1.0, 1.0]
+    env.reset(seed=0)
+    world = env.unwrapped.parallel.world
+    for action, rudder in (([1.0, 0.0], 25.0), ([-1.0, 0.0], -25.0), ([0.0, 0.0], 0.0), ([3.0, 0.0], 25.0)):
+        env.step(np.array(action, np.float32))
+        assert world.command[0, 0, 0] == rudder  # [-1, 1] onto [-25, 25] deg, clipped
+
+
 def _episode(seed, scenario="table5_quanzhou.yaml"):
     """A whole episode with random actions for the OS and scripted TSs; every ship's positions each step."""
     env = marine_marl.parallel_env(ROOT / "scenarios" / scenario)

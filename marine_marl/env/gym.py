@@ -1,11 +1,15 @@
 """A Gymnasium single-agent view: one ship (default the OS) is controlled, every other ship runs its controller.
-Seeds as the ParallelEnv's: ``reset()`` without a seed continues the stream of the last explicit one."""
+Seeds as the ParallelEnv's: ``reset()`` without a seed continues the stream of the last explicit one. Registered as
+``marine_marl/MarineGym-v0``: ``gymnasium.make("marine_marl/MarineGym-v0", scenario=PATH)`` after
+``import marine_marl``. ``normalize_actions=True`` gives the action box [-1, 1]² (mapped onto [rudder deg, speed kn]),
+which learners with a unit Gaussian, such as Stable-Baselines3's, start from sensibly."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 
 from marine_marl.env.checks import check_seed
 from marine_marl.env.parallel import MarineParallelEnv
@@ -17,14 +21,22 @@ class MarineGymEnv(gym.Env):
     metadata = MarineParallelEnv.metadata
 
     def __init__(
-        self, scenario: Scenario | str | Path, agent: str | None = None, render_mode: str | None = None, **overrides
+        self,
+        scenario: Scenario | str | Path,
+        agent: str | None = None,
+        render_mode: str | None = None,
+        normalize_actions: bool = False,
+        **overrides,
     ):
         self.parallel = MarineParallelEnv(scenario, render_mode=render_mode, **overrides)
         self.agent = agent or self.parallel.scenario.own_ship.id
         if self.agent not in self.parallel.possible_agents:
             raise InputError(f"no ship {self.agent!r}; ships are {self.parallel.possible_agents}", key="agent")
         self.observation_space = self.parallel.observation_space(self.agent)
-        self.action_space = self.parallel.action_space(self.agent)
+        self.action_space = self.physical_action_space = self.parallel.action_space(self.agent)
+        self.normalize_actions = normalize_actions
+        if normalize_actions:
+            self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.render_mode = render_mode
         self._last_obs = None
         self._running = False  # between a reset and the step that ends the agent's episode
@@ -42,10 +54,22 @@ class MarineGymEnv(gym.Env):
             raise InputError(
                 "step() before reset() or after the episode ended (terminated or truncated): call reset() first"
             )
+        if self.normalize_actions:
+            action = self._physical(action)
         obs, rewards, terms, truncs, infos = self.parallel.step({self.agent: action})
         self._last_obs = obs[self.agent]
         self._running = not (terms[self.agent] or truncs[self.agent])
         return self._last_obs, rewards[self.agent], terms[self.agent], truncs[self.agent], infos[self.agent]
+
+    def _physical(self, action) -> np.ndarray:
+        """[-1, 1]² onto the physical box, clipped; an action that is not two numbers goes on to the ParallelEnv's
+        check unchanged."""
+        try:
+            a = np.clip(np.asarray(action, np.float64).reshape(2), -1.0, 1.0)
+        except (TypeError, ValueError):
+            return action
+        low, high = self.physical_action_space.low, self.physical_action_space.high
+        return low + (a + 1.0) * 0.5 * (high - low)
 
     def render(self):
         return self.parallel.render()
