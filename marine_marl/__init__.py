@@ -10,11 +10,12 @@ def load_scenario(path):
     return _load(path)
 
 
-def parallel_env(scenario, render_mode=None, **overrides):
-    """A PettingZoo ParallelEnv of a scenario (a Scenario or a path); ``overrides`` are EnvConfig fields."""
+def parallel_env(scenario, render_mode=None, controllers=None, **overrides):
+    """A PettingZoo ParallelEnv of a scenario (a Scenario or a path); ``controllers`` ship id -> controller overrides
+    (``external``: the caller drives it); ``overrides`` are EnvConfig fields."""
     from marine_marl.env import parallel_env as _make
 
-    return _make(scenario, render_mode=render_mode, **overrides)
+    return _make(scenario, render_mode=render_mode, controllers=controllers, **overrides)
 
 
 def _register() -> None:

@@ -386,3 +386,20 @@ def test_the_parallel_envs_doc_card_has_a_version_history_entry_for_its_version(
     version = MarineParallelEnv.metadata["name"].rpartition("_")[2]  # marine_marl_v0 -> v0
     history = parallel.__doc__.split("Version history")[1]
     assert f"\n- {version}:" in history
+
+
+def test_parallel_env_takes_controllers_per_ship_and_render_takes_its_mode():
+    env = marine_marl.parallel_env(
+        ROOT / "scenarios/table3_head_on.yaml", controllers={"os": "external", "ts1": "external"}
+    )
+    env.reset(seed=0)
+    with pytest.raises(InputError, match="'ts1' has controller 'external'"):
+        env.step({"os": [0.0, 14.0]})  # every ship is the caller's now
+    obs, *_ = env.step({"os": [0.0, 14.0], "ts1": [5.0, 10.0]})
+    assert set(obs) == {"os", "ts1"}
+    assert env.world.command[0, 1, 0] == 5.0
+    with pytest.raises(InputError, match="no ship"):
+        marine_marl.parallel_env(ROOT / "scenarios/table3_head_on.yaml", controllers={"ts9": "external"})
+    assert env.render(None) is None  # no render_mode: nothing drawn, as PettingZoo says
+    with pytest.raises(InputError, match="render_mode=None"):
+        env.render("rgb_array")

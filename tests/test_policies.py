@@ -9,7 +9,7 @@ import shapely
 from marine_marl.controllers.autopilot import Autopilot
 from marine_marl.env import World
 from marine_marl.env.config import EnvConfig, read_env_config
-from marine_marl.evaluation.runner import episode_metrics, run_episode, with_controllers
+from marine_marl.evaluation.runner import episode_metrics, run_episode
 from marine_marl.geo.chart import Chart
 from marine_marl.geo.projection import LocalProjection
 from marine_marl.learning.checkpoint import Policy, load_checkpoint
@@ -45,7 +45,7 @@ def test_shipped_ppo_gru_crosses_the_narrow_channel():
 
 
 def _policy_world(scenario, config: EnvConfig | None = None):
-    sc = with_controllers(scenario, {"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
+    sc = scenario.with_controllers({"os": f"policy:{ROOT / 'policies/ppo_gru.pt'}"})
     w = World([sc], config)
     w.reset(0)
     return w
@@ -113,7 +113,7 @@ def test_the_transit_autopilot_leaves_the_policy_to_steer_round_land():
 def _largest_difference(src, dst, scenario_path) -> float:
     """The largest difference (action units) between the two policies' actions over the scenario's run by SRC, the
     wide DST fed the observation with the radar contacts."""
-    world = World([with_controllers(load_scenario(scenario_path), {"os": "external"})], EnvConfig(contacts=True))
+    world = World([load_scenario(scenario_path).with_controllers({"os": "external"})], EnvConfig(contacts=True))
     old, new = Policy.load(src), Policy.load(dst)
     own = world.own[0]
     driven = np.arange(world.n_ships)[None] == own

@@ -18,7 +18,9 @@ other live agent runs its scenario controller (an ``external`` one must be given
   ``reset(seed=s); reset(); reset()`` is itself reproducible; before any explicit seed the stream is seeded from
   fresh entropy.
 - Arguments: ``scenario``, a Scenario or the path of a scenario file; ``render_mode``, ``rgb_array`` or ``human``;
-  EnvConfig fields as keyword overrides (``marine-marl config show --env`` lists them).
+  ``controllers``, ship id -> controller, overriding the scenario's (``external``: the caller drives that ship every
+  step, e.g. every ship for multi-agent learning); EnvConfig fields as keyword overrides (``marine-marl config show
+  --env`` lists them).
 
 Version history (``metadata["name"]``):
 
@@ -53,8 +55,16 @@ COMPLIANCE_NAMES = [c.name.lower() for c in Compliance]
 class MarineParallelEnv(ParallelEnv):
     metadata = {"name": "marine_marl_v0", "render_modes": ["rgb_array", "human"], "render_fps": 10}
 
-    def __init__(self, scenario: Scenario | str | Path, render_mode: str | None = None, **overrides):
+    def __init__(
+        self,
+        scenario: Scenario | str | Path,
+        render_mode: str | None = None,
+        controllers: dict[str, str] | None = None,
+        **overrides,
+    ):
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        if controllers:  # e.g. {"os": "external", "ts1": "external"}: every ship learnable
+            self.scenario = self.scenario.with_controllers(controllers)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InputError(f"render_mode {render_mode!r}; use one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
@@ -158,7 +168,10 @@ class MarineParallelEnv(ParallelEnv):
             infos[agent] = info
         return infos
 
-    def render(self):
+    def render(self, mode: str | None = None):
+        """The frame of ``render_mode``; ``mode``, which wrappers such as RLlib's pass, must be that mode if given."""
+        if mode is not None and mode != self.render_mode:
+            raise InputError(f"render({mode!r}) on an env made with render_mode={self.render_mode!r}")
         if self.render_mode is None:
             return None
         from marine_marl.viz.render import Renderer
@@ -187,6 +200,12 @@ def _action(agent: str, action) -> np.ndarray:
     return act.astype(np.float64).reshape(-1)
 
 
-def parallel_env(scenario: Scenario | str | Path, render_mode: str | None = None, **overrides) -> MarineParallelEnv:
-    """A PettingZoo ParallelEnv of ``scenario`` (a Scenario or a path); ``overrides`` are EnvConfig fields."""
-    return MarineParallelEnv(scenario, render_mode=render_mode, **overrides)
+def parallel_env(
+    scenario: Scenario | str | Path,
+    render_mode: str | None = None,
+    controllers: dict[str, str] | None = None,
+    **overrides,
+) -> MarineParallelEnv:
+    """A PettingZoo ParallelEnv of ``scenario`` (a Scenario or a path); ``controllers`` ship id -> controller overrides
+    (``external``: the caller drives it every step); ``overrides`` are EnvConfig fields."""
+    return MarineParallelEnv(scenario, render_mode=render_mode, controllers=controllers, **overrides)

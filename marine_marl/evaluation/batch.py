@@ -10,7 +10,6 @@ import numpy as np
 
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.world import Outcome, World
-from marine_marl.evaluation.runner import with_controllers
 from marine_marl.scenario import Scenario
 from marine_marl.sensing.encounter import Compliance
 
@@ -22,7 +21,7 @@ def run_batch(
     episode is the own ship's. Per episode: outcome, time (s), the closest approach to any TS (nm), and the share of
     the own ship's judged encounter-steps that complied (None when it met no TS in its action area)."""
     cfg = (config or EnvConfig()).model_copy(update={"episode_end": "own"})
-    world = World([with_controllers(sc, {"os": controller}) for sc in scenarios], cfg)
+    world = World([sc.with_controllers({"os": controller}, key="--agent") for sc in scenarios], cfg)
     world.reset(seed)
     rows, own = np.arange(world.n_envs), world.own
     min_cpa = np.full(world.n_envs, np.inf)

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from marine_marl.controllers import EXTERNAL, controller_problem
+from marine_marl.controllers import EXTERNAL
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.world import Outcome, World
 from marine_marl.errors import InputError
@@ -42,24 +42,6 @@ class Episode:
     rewards: dict[str, np.ndarray] = field(default_factory=dict)  # term -> (T, N)
 
 
-def with_controllers(scenario: Scenario, agents: dict[str, str]) -> Scenario:
-    """A copy of ``scenario`` whose ships named in ``agents`` run the given controllers."""
-    ids = [s.id for s in scenario.ships]
-    ships = []
-    for ship in scenario.ships:
-        spec = agents.get(ship.id)
-        if spec is not None:
-            problem = controller_problem(spec)
-            if problem:
-                raise InputError(problem.problem, key=f"--agent {ship.id}")
-            ship = ship.model_copy(update={"controller": spec})
-        ships.append(ship)
-    unknown = set(agents) - set(ids)
-    if unknown:
-        raise InputError(f"no ship {sorted(unknown)} in {scenario.name}; ships are {ids}", key="--agent")
-    return scenario.model_copy(update={"ships": ships})  # keeps the file's folder and the loaded chart
-
-
 def run_episode(
     scenario: Scenario,
     agents: dict[str, str] | None = None,
@@ -68,7 +50,7 @@ def run_episode(
     progress=None,
 ) -> Episode:
     """Run ``scenario`` to its end (every ship ended, or the step cap). ``progress`` is called with each step."""
-    scenario = with_controllers(scenario, agents or {})
+    scenario = scenario.with_controllers(agents or {}, key="--agent")
     if any(s.controller_name == EXTERNAL for s in scenario.ships):
         raise InputError("the runner drives every ship; give 'external' ships a controller with --agent ID=NAME")
     world = World([scenario], config)

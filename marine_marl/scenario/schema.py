@@ -21,7 +21,8 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from marine_marl.controllers import CONTROLLER_NAMES, POLICY_PREFIX, SCRIPTED
+from marine_marl.controllers import CONTROLLER_NAMES, POLICY_PREFIX, SCRIPTED, controller_problem
+from marine_marl.errors import InputError
 from marine_marl.geo.chart import Chart
 from marine_marl.vessel import vessel_type_names
 from marine_marl.vessel.disturbances import Disturbances
@@ -187,6 +188,24 @@ class Scenario(_Strict):
         """This scenario, its relative paths (map, ``policy:PATH``) read from ``base_dir``: its file's folder."""
         self._base_dir = Path(base_dir)
         return self
+
+    def with_controllers(self, controllers: dict[str, str], key: str = "controllers") -> Scenario:
+        """A copy whose ships named in ``controllers`` (ship id -> controller name, ``policy:PATH`` or ``external``)
+        run those; an InputError at ``key`` for an unknown ship or controller."""
+        ids = [s.id for s in self.ships]
+        unknown = sorted(set(controllers) - set(ids))
+        if unknown:
+            raise InputError(f"no ship {unknown} in {self.name}; ships are {ids}", key=key)
+        ships = []
+        for ship in self.ships:
+            spec = controllers.get(ship.id)
+            if spec is not None:
+                problem = controller_problem(spec, self.base_dir)
+                if problem:
+                    raise InputError(problem.problem, key=f"{key} {ship.id}")
+                ship = ship.model_copy(update={"controller": spec})
+            ships.append(ship)
+        return self.model_copy(update={"ships": ships})  # keeps the file's folder and the loaded chart
 
     def with_chart(self, chart: Chart) -> Scenario:
         """A copy of the scenario whose ``chart()`` is ``chart`` instead of what ``map`` names: generated waters, or
