@@ -175,7 +175,7 @@ def test_random_bytes_load_or_raise_our_error(tmp_path):
     rng = random.Random(20240611)
     validated = 0  # files that got past the reader and the YAML parser to the schema and the checks
     seed = (GOOD + "disturbances: {wind: {enabled: true}}\n").encode()
-    for i, data in enumerate(_mutations(rng, seed, 1200)):
+    for i, data in enumerate(_mutations(rng, seed, 10_000)):
         path = tmp_path / f"{i}.yaml"  # a new file each time: truncating one takes milliseconds on some filesystems
         path.write_bytes(data)
         try:
@@ -358,7 +358,7 @@ def _mutate(rng: random.Random, doc):
             parent.insert(last, copy.deepcopy(parent[last]))
         elif kind == 2:
             parent[last] = [parent[last]] if rng.random() < 0.5 else {"x": parent[last]}
-        elif kind == 3 and type(parent[last]) in (int, float):
+        elif kind == 3 and type(parent[last]) in (int, float) and abs(parent[last]) < 1e300:
             parent[last] = parent[last] * rng.choice([-1, 10, 1e6, 1e300]) + rng.uniform(-1, 1)
         else:
             parent[last] = copy.deepcopy(rng.choice(GARBAGE))
@@ -368,7 +368,7 @@ def _mutate(rng: random.Random, doc):
 def test_mutated_charts_load_or_raise_our_error(tmp_path):
     rng = random.Random(7)
     loaded = 0
-    for i in range(2400):
+    for i in range(10_000):
         text = json.dumps(_mutate(rng, SMALL))
         if i % 8 == 0:  # and some text no longer JSON, or JSON of another shape
             at = rng.randrange(len(text))
