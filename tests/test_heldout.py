@@ -7,7 +7,7 @@ from marine_marl.evaluation.heldout import evaluate_heldout, heldout_scenarios
 
 
 def test_every_episode_is_counted_once():
-    res = evaluate_heldout("colregs", n_waters=3, ts_counts=(2, 4))
+    res = evaluate_heldout({"os": "colregs"}, n_waters=3, ts_counts=(2, 4))
     assert set(res) == {2, 4}
     for r in res.values():
         assert r["goal"] + r["collision"] + r["grounding"] + r["timeout"] == r["episodes"] == 3
@@ -32,7 +32,7 @@ def test_evaluate_command():
     assert res.output.startswith("2 TSs: success ")
     bad = CliRunner().invoke(main, ["evaluate", "--agent", "ts1=colregs", "--waters", "2"])
     assert bad.exit_code == 1
-    assert "own ship" in bad.output
+    assert "unknown role 'ts1'; roles are all, os, ts" in bad.output
 
 
 def test_closest_approach_counts_only_ships_still_sailing():
@@ -45,6 +45,6 @@ ships:
   - {id: os, role: own, start: [0, 0], goal: [0, 3], speed_kn: 10, controller: constant}
   - {id: ts1, role: target, start: [0, 1.0], goal: [0, 1.3], speed_kn: 6, controller: constant}
 """)
-    rec = run_batch([sc], "constant")[0]
+    rec = run_batch([sc], {"os": "constant"})[0]
     assert rec["outcome"] == "goal"
     assert rec["min_cpa_nm"] > 0.136

@@ -47,6 +47,36 @@ def _agents(specs) -> dict[str, str]:
     return out
 
 
+def _roles(specs, default: dict[str, str] | None = None) -> dict[str, str]:
+    """``--agents ROLE=CONTROLLER`` as role -> controller (``Scenario.with_roles``), each checked before any work."""
+    from pathlib import Path
+
+    from marine_marl.controllers import controller_problem
+    from marine_marl.scenario.schema import ROLES
+
+    roles = _agents(specs) if specs else dict(default or {})
+    for role, spec in roles.items():
+        if role not in ROLES:
+            raise InputError(f"unknown role {role!r}; roles are {', '.join(ROLES)}", key="--agents")
+        problem = controller_problem(spec, Path.cwd())
+        if problem:
+            raise InputError(problem.problem, key=f"--agents {role}")
+    return roles
+
+
+agents_option = click.option(
+    "--agents",
+    "--agent",  # evaluate's former name for os=
+    "roles",
+    multiple=True,
+    metavar="ROLE=CONTROLLER",
+    help="Run the ships of a role with this controller (repeatable): os the own ship, ts every TS, all every ship "
+    "(os and ts stand over all); e.g. --agents all=policy:policies/ppo_gru.pt, --agents ts=colregs. With ts or all, "
+    "each episode lasts until every ship has ended, and every ship's goal, collisions and COLREGs verdicts are "
+    "reported.",
+)
+
+
 @click.command()
 @click.argument("scenario_path", type=click.Path(dir_okay=False))
 @click.option(
@@ -120,14 +150,7 @@ def run(scenario_path, agents, seed, out_dir, quiet, html, env):
 
 
 @click.command()
-@click.option(
-    "--agent",
-    "spec",
-    default="os=colregs",
-    show_default=True,
-    metavar="os=CONTROLLER",
-    help="The own ship's controller, e.g. os=policy:policies/ppo_gru.pt.",
-)
+@agents_option
 @click.option("--waters", "n_waters", default=100, show_default=True, help="Evaluation waters per TS count.")
 @click.option(
     "--ts", "ts_counts", multiple=True, type=int, default=(2, 4, 6), show_default=True, help="TS counts (repeatable)."
@@ -143,24 +166,31 @@ def run(scenario_path, agents, seed, out_dir, quiet, html, env):
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
 @ray_option
 @env_option
-def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, ray, env):
-    """Success of an own-ship controller in held-out generated waters with 2, 4 and 6 TSs."""
+def evaluate(roles, n_waters, ts_counts, seed0, purpose, as_json, ray, env):
+    """Success of an own-ship controller (default: --agents os=colregs) in held-out generated waters with 2, 4 and 6
+    TSs; with --agents ts=... or all=..., every ship's too."""
     import json
 
     from marine_marl.evaluation.heldout import evaluate_heldout
 
-    agents = _agents([spec])
-    if set(agents) != {"os"}:
-        raise InputError(f"--agent {spec!r}: evaluation drives the own ship, os=CONTROLLER")
-    res = evaluate_heldout(agents["os"], n_waters, tuple(ts_counts), seed0, config=env, purpose=purpose, ray=ray)
+    agents = _roles(roles, default={"os": "colregs"})
+    res = evaluate_heldout(agents, n_waters, tuple(ts_counts), seed0, config=env, purpose=purpose, ray=ray)
     if as_json:
         click.echo(json.dumps(res, indent=2))
         return
     for n_ts, r in res.items():
-        click.echo(
+        line = (
             f"{n_ts} TSs: success {r['goal']}/{r['episodes']} = {r['success_rate']:.2f}  collision "
             f"{r['collision']}  grounding {r['grounding']}  timeout {r['timeout']}"
         )
+        if r.get("fleet_success_rate") is not None:  # episodes that ran until every ship's end
+            compliance = r["fleet_colregs_compliance"]
+            line += (
+                f"  every ship at goal {r['fleet_success_rate']:.2f}  ships in collisions {r['ship_collisions']}  "
+                f"every ship's COLREGs {'—' if compliance is None else format(compliance, '.2f')} "
+                f"({r['fleet_encounters_judged']} encounters)"
+            )
+        click.echo(line)
 
 
 @click.command()
@@ -184,10 +214,14 @@ def evaluate(spec, n_waters, ts_counts, seed0, purpose, as_json, ray, env):
     help="Scripted TSs collide with each other even where a scenario sets ts_pass_through (the benchmark's "
     "scenarios do: its TSs hold their courses, as the paper's).",
 )
+@agents_option
 @ray_option
 @env_option
-def benchmark(algos, set_name, workers, as_json, out_dir, ts_collisions, ray, env):
-    """Every algorithm on every scenario of a set (§4.4): Table 7 as Markdown, CSV and JSON, and Fig. 13."""
+def benchmark(algos, set_name, workers, as_json, out_dir, ts_collisions, roles, ray, env):
+    """Every algorithm on every scenario of a set (§4.4): Table 7 as Markdown, CSV and JSON, and Fig. 13.
+
+    Each algorithm drives the own ship; --agents ts=... runs the TSs by another controller. --agents all=... or
+    os=... sets the own ship's controller itself: then there is one row, 'agents', and no --algos."""
     import json
     from pathlib import Path
 
@@ -200,7 +234,14 @@ def benchmark(algos, set_name, workers, as_json, out_dir, ts_collisions, ray, en
     paths = sorted(folder.glob("*.yaml"))
     if not paths:
         raise InputError(f"no scenario files in {folder}", key="--set")
+    agents = _roles(roles)
     names = list(algos) or list(ALGORITHMS)
+    controllers = None
+    own = agents.get("os", agents.get("all"))
+    if own is not None:
+        if algos:
+            raise InputError("--agents os= or all= sets the own ship's controller: leave out --algos", key="--agents")
+        names, controllers = ["agents"], {"agents": own}
     try:
         with tqdm(total=len(paths) * len(names), desc="benchmark", unit="episode") as bar:
             records = run_benchmark(
@@ -212,6 +253,8 @@ def benchmark(algos, set_name, workers, as_json, out_dir, ts_collisions, ray, en
                 config=env,
                 ts_pass_through=False if ts_collisions else None,
                 ray=ray,
+                controllers=controllers,
+                agents=agents,
             )
     except KeyboardInterrupt:  # SIGINT or SIGTERM; the workers are gone (on Ray: the job ended, its tasks stopped)
         click.echo(f"interrupted: the finished jobs are kept in {out_dir}/episodes; run again to go on", err=True)

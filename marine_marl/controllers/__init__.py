@@ -41,6 +41,14 @@ def policy_path(spec: str, base_dir: Path | None = None) -> Path:
     return path
 
 
+def absolute_spec(spec: str, root: Path) -> str:
+    """``spec`` with a relative ``policy:PATH`` made absolute from ``root``: for a worker, whose working directory is
+    its own."""
+    if spec.startswith(POLICY_PREFIX) and not Path(spec[len(POLICY_PREFIX) :]).is_absolute():
+        return POLICY_PREFIX + str(Path(root).absolute() / spec[len(POLICY_PREFIX) :])
+    return spec
+
+
 class SettingsError(ValueError):
     """A bad controller setting: ``problem`` and ``path``, the key path within the settings."""
 

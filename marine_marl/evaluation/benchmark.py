@@ -21,9 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
+from marine_marl.controllers import absolute_spec
 from marine_marl.env.config import EnvConfig
 from marine_marl.errors import InputError
-from marine_marl.evaluation.batch import run_batch
+from marine_marl.evaluation.batch import fleet_figures, run_batch
 from marine_marl.evaluation.distributed import ray_tasks
 from marine_marl.files import write_atomic
 from marine_marl.scenario import load_scenario
@@ -62,17 +63,15 @@ def _ignore_sigint() -> None:
 
 
 def _job(args) -> list[dict]:
-    algo, controller, paths, root, env, ts_pass_through = args
+    algo, controller, agents, paths, root, env, ts_pass_through = args
 
-    spec = controller
-    if spec.startswith("policy:") and not Path(spec[7:]).is_absolute():
-        spec = f"policy:{Path(root) / spec[7:]}"
+    roles = {role: absolute_spec(spec, Path(root)) for role, spec in {**agents, "os": controller}.items()}
     scenarios = [load_scenario(p) for p in paths]
     if ts_pass_through is not None:
         scenarios = [sc.model_copy(update={"ts_pass_through": ts_pass_through}) for sc in scenarios]
     return [
         {"algo": algo, "ts_pass_through": sc.ts_pass_through, **r}
-        for sc, r in zip(scenarios, run_batch(scenarios, spec, config=EnvConfig.model_validate(env)))
+        for sc, r in zip(scenarios, run_batch(scenarios, roles, config=EnvConfig.model_validate(env)))
     ]
 
 
@@ -88,19 +87,24 @@ def run_benchmark(
     ts_pass_through: bool | None = None,
     ray: str | None = None,
     controllers: dict[str, str] | None = None,
+    agents: dict[str, str] | None = None,
 ) -> list[dict]:
     """Every algorithm on every scenario, in an env of ``config`` (an EnvConfig; None: the defaults); returns all
     episode records. ``ts_pass_through`` overrides every scenario's setting (None: each file's own). Finished jobs are
     read back, not rerun: OUT/env.json and OUT/scenarios.json record the settings they ran under, and other settings
     in the same OUT are an error. ``ray``: a Ray cluster's address (``distributed.ray_tasks``) to run the jobs on
     instead of ``workers`` local processes; the files and records are the same. ``controllers``: algorithm name ->
-    controller spec, in place of ``ALGORITHMS``' (e.g. a checkpoint of one's own as ``policy:PATH``)."""
+    controller spec, in place of ``ALGORITHMS``' (e.g. a checkpoint of one's own as ``policy:PATH``). ``agents``: role
+    -> controller spec for the other ships (``Scenario.with_roles``: ``ts``, ``all``), the algorithm driving the own
+    ship; with ``ts`` or ``all``, each episode lasts until every ship has ended (``batch.run_batch``)."""
 
     out = Path(out_dir)
     (out / "episodes").mkdir(parents=True, exist_ok=True)
     env = (config or EnvConfig()).model_dump(mode="json")
     _same_settings(out / "env.json", env, "environment config")
-    _same_settings(out / "scenarios.json", {"ts_pass_through": ts_pass_through}, "scenario overrides")
+    agents = dict(agents or {})
+    overrides = {"ts_pass_through": ts_pass_through, **({"agents": agents} if agents else {})}
+    _same_settings(out / "scenarios.json", overrides, "scenario overrides")
     root = Path(root or Path.cwd())
     by_count: dict[int, list[Path]] = {}
     for p in sorted(scenario_paths):
@@ -121,6 +125,7 @@ def run_benchmark(
                             (
                                 algo,
                                 (controllers or ALGORITHMS)[algo],
+                                agents,
                                 [str(Path(p).absolute()) for p in paths[k : k + chunk]],  # a Ray worker has its own cwd
                                 str(root),
                                 env,
@@ -206,7 +211,7 @@ def summarise(records: list[dict]) -> dict:
     """Per algorithm and TS count: successes, rates of each ending, mean time to goal, COLREGs compliance (the share of
     the OS's encounters the judge judged in which she kept every rule that applied, pooled over the episodes, and how
     many it judged), the per-step compliance of the env (the mean per episode of the share of encounter-steps that
-    complied: what the reward saw, not a COLREGs verdict), min CPA."""
+    complied: what the reward saw, not a COLREGs verdict), min CPA; and of every ship (``batch.fleet_figures``)."""
     table: dict[str, dict[int, dict]] = {}
     for algo in dict.fromkeys(r["algo"] for r in records):
         for n_ts in sorted({r["n_ts"] for r in records if r["algo"] == algo}):
@@ -227,6 +232,7 @@ def summarise(records: list[dict]) -> dict:
                 "step_compliance": float(np.mean(steps)) if steps else None,
                 "min_cpa_nm": float(np.min(cpa)) if cpa else None,
                 "ts_pass_through_share": sum(r["ts_pass_through"] for r in rs) / n,
+                **fleet_figures(rs),
             }
     return table
 
@@ -259,6 +265,7 @@ def table7_markdown(table: dict) -> str:
                 f"{fmt(s['colregs_compliance'], '.2f')} ({s['encounters_judged']}) | "
                 f"{fmt(s['step_compliance'], '.2f')} | {fmt(s['min_cpa_nm'], '.3f')} |"
             )
+    lines += _fleet_markdown(table)
     shares = {s["ts_pass_through_share"] for t in table.values() for s in t.values()}
     reading = (
         "scripted TSs pass through each other (ts_pass_through)"
@@ -269,6 +276,31 @@ def table7_markdown(table: dict) -> str:
     )
     lines += ["", f"TS-TS meetings: {reading}."]
     return "\n".join(lines) + "\n"
+
+
+def _fleet_markdown(table: dict) -> list[str]:
+    """Every ship's figures, where the records have them: both sides of each encounter."""
+    rows = [(a, n, s) for a in table for n, s in table[a].items() if s.get("fleet_encounters_judged") is not None]
+    if not rows:
+        return []
+
+    def share(v, n):
+        return f"{'—' if v is None else format(v, '.2f')} ({n})"
+
+    lines = [
+        "",
+        "| algorithm | TSs | every ship at goal | ships in a ship-ship collision | TSs' COLREGs compliance "
+        "(encounters judged) | every ship's COLREGs compliance (encounters judged) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for a, n, s in rows:
+        goal = "— (the own ship's episode)" if s["fleet_success_rate"] is None else f"{s['fleet_success_rate']:.2f}"
+        lines.append(
+            f"| {LABELS.get(a, a)} | {n} | {goal} | {s['ship_collisions']} | "
+            f"{share(s['ts_colregs_compliance'], s['ts_encounters_judged'])} | "
+            f"{share(s['fleet_colregs_compliance'], s['fleet_encounters_judged'])} |"
+        )
+    return lines
 
 
 def write_results(table: dict, out_dir) -> None:
@@ -292,11 +324,17 @@ def write_results(table: dict, out_dir) -> None:
             "step_compliance",
             "min_cpa_nm",
             "ts_pass_through_share",
+            "fleet_success_rate",
+            "ship_collisions",
+            "ts_colregs_compliance",
+            "ts_encounters_judged",
+            "fleet_colregs_compliance",
+            "fleet_encounters_judged",
         ]
         w.writerow(["algorithm", "n_ts", *keys])
         for a, t in table.items():
             for n, s in t.items():
-                w.writerow([a, n, *[s[k] for k in keys]])
+                w.writerow([a, n, *[s.get(k) for k in keys]])  # results made before fleet figures lack those
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for a, t in table.items():
         n = sorted(t)

@@ -28,6 +28,9 @@ from marine_marl.geo.chart import Chart
 from marine_marl.vessel import vessel_type_names
 from marine_marl.vessel.disturbances import Disturbances
 
+# The roles a controller may be given for a whole set of scenarios, whatever its ships are called (``with_roles``)
+ROLES = {"all": "every ship", "os": "the own ship", "ts": "every TS"}
+
 # Numbers are strict: pydantic would read a YAML true as 1 and a quoted '7' as 7. StrictFloat still takes an int.
 Point = tuple[StrictFloat, StrictFloat]
 
@@ -213,6 +216,20 @@ class Scenario(_Strict):
                 ship = ship.model_copy(update={"controller": spec})
             ships.append(ship)
         return self.model_copy(update={"ships": ships})  # keeps the file's folder and the loaded chart
+
+    def with_roles(self, agents: dict[str, str], key: str = "--agents") -> Scenario:
+        """A copy whose ships run the controllers ``agents`` gives their role (``ROLES``): ``all`` every ship, ``os``
+        the own ship, ``ts`` every TS; ``os`` and ``ts`` stand over ``all``. An InputError at ``key`` for another
+        role or a bad controller."""
+        unknown = sorted(set(agents) - set(ROLES))
+        if unknown:
+            raise InputError(f"unknown role(s) {unknown}; roles are {', '.join(ROLES)}", key=key)
+        by_id = {}
+        for ship in self.ships:
+            spec = agents.get("os" if ship.role == "own" else "ts", agents.get("all"))
+            if spec is not None:
+                by_id[ship.id] = spec
+        return self.with_controllers(by_id, key=key)
 
     def with_chart(self, chart: Chart) -> Scenario:
         """A copy of the scenario whose ``chart()`` is ``chart`` instead of what ``map`` names: generated waters, or
