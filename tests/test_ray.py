@@ -115,13 +115,18 @@ def test_a_task_whose_worker_died_is_run_again(cluster, tmp_path):
 
 
 def test_bad_input_in_a_task_is_said_as_without_ray(cluster):
-    res = CliRunner().invoke(
-        main, ["evaluate", "--agent", "os=policy:nowhere.pt", "--waters", 1, "--ts", 2, "--ray", cluster]
-    )
+    from marine_marl.evaluation.heldout import evaluate_heldout
+
+    said = []
+    for ray in (None, cluster):  # past the command's own check: the error is raised in the task
+        with pytest.raises(InputError) as e:
+            evaluate_heldout({"os": f"policy:{Path.cwd() / 'nowhere.pt'}"}, 1, (2,), ray=ray)
+        said.append(str(e.value))
+    assert said[0] == said[1] == f"<input>: --agents os: policy checkpoint not found: '{Path.cwd() / 'nowhere.pt'}'"
+    res = CliRunner().invoke(main, ["evaluate", "--agent", "os=policy:nowhere.pt", "--waters", 1, "--ray", cluster])
     assert res.exit_code == 1
     assert (
-        res.stderr.strip().splitlines()[-1]
-        == f"error: <input>: --agent os: policy checkpoint not found: '{Path.cwd() / 'nowhere.pt'}'"
+        res.stderr.strip().splitlines()[-1] == "error: <input>: --agents os: policy checkpoint not found: 'nowhere.pt'"
     )
 
 

@@ -72,6 +72,28 @@ def test_new_goal_on_arrival_keeps_the_episode_going():
     assert env.world.goals_reached[0, 1] >= 1
 
 
+def test_with_leg_returns_an_arrival_ends_the_return_and_the_ship_sails_on():
+    from marine_marl.env.vector import FleetVecEnv
+
+    def sampler(b, i, pos, rng):
+        return pos + np.array([0.0, 0.5])
+
+    for vec_env in (OwnShipVecEnv, FleetVecEnv):
+        env = vec_env([load_scenario_text(SHORT)], hooks=WorldHooks(goal_sampler=sampler), leg_returns=True)
+        env.reset(0)
+        row = env.n_envs - 1  # the OS: the last ship of SHORT
+        ends, rewards = [], []
+        for t in range(38):
+            obs, rew, term, trunc, restarted, info = env.step(np.tile([0.0, 14.0], (env.n_envs, 1)))
+            rewards.append(rew[row])
+            if term[row]:
+                ends.append(t)
+                assert not restarted[row] and np.isnan(info["episode_return"][row])  # the episode goes on
+        assert len(ends) == env.world.goals_reached[0, 1] >= 1  # one return per goal reached
+        assert rewards[ends[0]] > 4000.0  # the leg's last step pays its goal reward
+        assert not restarted[row] and env.world.active[0, 1]  # and the ship sailed on
+
+
 def test_real_scenario_runs_batched():
     env = OwnShipVecEnv([load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml")] * 4)
     obs = env.reset(1)

@@ -82,6 +82,12 @@ class TrainingWatersConfig(BaseModel):
         "'all', every ship, driven by one shared policy (parameter sharing), each with its own observations, rewards "
         "and recurrent state, an env step giving one sample per ship that sails (``FleetVecEnv``).",
     )
+    returns: Literal["episode", "leg"] = Field(
+        "episode",
+        description="What a return spans: 'episode', the whole 1000 steps, an arrival drawing a new goal and the "
+        "value carried across it; 'leg', each goal's own, an arrival ending the ship's return while she sails on, so "
+        'that the legs after a goal pay nothing for reaching it sooner (docs/model.md, "Returns per leg").',
+    )
     new_ships: bool = Field(
         False,
         description="Each episode starts from a fresh placement of the OS and its TSs "
@@ -122,7 +128,7 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv | FleetV
             continue
         scenarios.append(scenario_in(chart, origin, seed * cfg.n_envs + b, int(n), "train", cfg.generator))
     vec_env = FleetVecEnv if cfg.agents == "all" else OwnShipVecEnv
-    return vec_env(scenarios, cfg.env, hooks=training_hooks(cfg, scenarios, counts))
+    return vec_env(scenarios, cfg.env, hooks=training_hooks(cfg, scenarios, counts), leg_returns=cfg.returns == "leg")
 
 
 def training_hooks(cfg: TrainingWatersConfig, scenarios: list[Scenario], counts: np.ndarray) -> WorldHooks:

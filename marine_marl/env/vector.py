@@ -2,6 +2,9 @@
 autoreset, per-episode statistics in ``info`` for the rows whose episode ended this step):
 
 - ``OwnShipVecEnv``: one row per environment, its own ship driven, every other ship scripted.
+- With ``leg_returns``, an arrival that draws a new goal ends the ship's return (``terminated``) while she sails on:
+  the return of a leg is what reaching that goal earns, not what the legs after it would (docs/model.md, "Returns
+  per leg").
 - ``FleetVecEnv``: one row per ship of every environment, all driven by the caller (one shared policy: parameter
   sharing), each with its own observations, rewards, episode and so recurrent state; an env step is one sample per
   ship that sails.
@@ -23,9 +26,16 @@ from marine_marl.scenario import Scenario
 class OwnShipVecEnv:
     """B environments stepped together; the caller's actions drive each environment's own ship."""
 
-    def __init__(self, scenarios: Sequence[Scenario], config: EnvConfig | None = None, hooks: WorldHooks | None = None):
+    def __init__(
+        self,
+        scenarios: Sequence[Scenario],
+        config: EnvConfig | None = None,
+        hooks: WorldHooks | None = None,
+        leg_returns: bool = False,
+    ):
         cfg = (config or EnvConfig()).model_copy(update={"episode_end": "own"})
         self.world = w = World(scenarios, cfg, hooks)
+        self.leg_returns = leg_returns
         self.n_envs = w.n_envs
         self._rows = np.arange(w.n_envs)
         low, high = w.observer.bounds()
@@ -53,6 +63,7 @@ class OwnShipVecEnv:
         self._driven[:] = False
         self._driven[self._rows, own] = w.active[self._rows, own]
         self._actions[self._rows, own] = actions
+        goals = self._own(w.goals_reached)
         res = w.step(self._actions, self._driven, autoreset=True)
         reward = self._own(res.rewards.total)
         terminated, truncated = self._own(res.terminated), self._own(res.truncated)
@@ -63,14 +74,22 @@ class OwnShipVecEnv:
         info = _episode_info(ended, self._return, self._length, self._own(w.outcome), self._own(w.goals_reached))
         self._return[ended] = 0.0
         self._length[ended] = 0
+        if self.leg_returns:
+            terminated = terminated | _arrived(goals, self._own(w.goals_reached), res.reset)
         return (
             self._own(res.obs).astype(np.float32),
             reward.astype(np.float32),
             terminated,
-            truncated,
+            truncated & ~terminated,
             res.reset,
             info,
         )
+
+
+def _arrived(before: np.ndarray, after: np.ndarray, restarted: np.ndarray) -> np.ndarray:
+    """Rows whose ship reached a goal this step and drew a new one (``goals_reached`` went up; a restart sets it to
+    0)."""
+    return (after > before) & ~restarted
 
 
 def _episode_info(ended, returns, lengths, outcome, goals_reached) -> dict:
@@ -94,8 +113,15 @@ class FleetVecEnv:
     arrival draws a new goal where the hooks say so); its row then waits, flagged ``restarted`` (no learning signal),
     until its environment restarts with every ship ended."""
 
-    def __init__(self, scenarios: Sequence[Scenario], config: EnvConfig | None = None, hooks: WorldHooks | None = None):
+    def __init__(
+        self,
+        scenarios: Sequence[Scenario],
+        config: EnvConfig | None = None,
+        hooks: WorldHooks | None = None,
+        leg_returns: bool = False,
+    ):
         cfg = (config or EnvConfig()).model_copy(update={"episode_end": "all"})
+        self.leg_returns = leg_returns
         scenarios = [sc.with_controllers({s.id: EXTERNAL for s in sc.ships}) for sc in scenarios]
         self.world = w = World(scenarios, cfg, hooks)
         self.env, self.ship = np.nonzero(w.real)
@@ -122,6 +148,7 @@ class FleetVecEnv:
         w = self.world
         sailing = self._rows(w.active)  # rows whose action counts this step
         self._actions[self.env, self.ship] = actions
+        goals = self._rows(w.goals_reached)
         res = w.step(self._actions, w.real, autoreset=True)
         restarted = ~sailing  # a wait after the ship's end, or its env's restart: no reward, no ending
         reward = self._rows(res.rewards.total)
@@ -132,4 +159,7 @@ class FleetVecEnv:
         info = _episode_info(ended, self._return, self._length, self._rows(w.outcome), self._rows(w.goals_reached))
         self._return[ended] = 0.0
         self._length[ended] = 0
-        return self._rows(res.obs).astype(np.float32), reward.astype(np.float32), terminated, truncated, restarted, info
+        if self.leg_returns:
+            terminated = terminated | _arrived(goals, self._rows(w.goals_reached), restarted)
+        obs = self._rows(res.obs).astype(np.float32)
+        return obs, reward.astype(np.float32), terminated, truncated & ~terminated, restarted, info

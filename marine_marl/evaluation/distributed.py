@@ -59,17 +59,17 @@ def _as_finished(ray, pending: dict) -> Iterator[tuple[int, object]]:
         (ref,), _ = ray.wait(list(pending), num_returns=1)
         bad_input, result = ray.get(ref)
         if bad_input:
-            raise MarineMarlError(result)
+            raise result  # the project's own error, whole: its file, key and line as without Ray
         yield pending.pop(ref), result
 
 
 def _task(fn: Callable, arg) -> tuple[bool, object]:
-    """What a task runs: (False, ``fn(arg)``), or (True, the message) of the project's own error, which is said as
-    without Ray rather than as a worker's traceback."""
+    """What a task runs: (False, ``fn(arg)``), or (True, the project's own error), which is said as without Ray
+    rather than as a worker's traceback (the errors pickle whole)."""
     try:
         return False, fn(arg)
     except MarineMarlError as e:
-        return True, str(e)
+        return True, e
 
 
 def _import_ray():

@@ -12,6 +12,9 @@ Semantics (Gymnasium's NEXT-STEP autoreset), for every environment b of the batc
   observation.
 - The NEXT call to ``step`` ignores env b's action and returns the first observation of its new episode with
   ``restarted[b] = True``, reward 0 and terminated = truncated = False. That step carries no learning signal.
+- ``terminated[b]`` without the episode ending marks the end of a return alone: a ship that reached her goal and
+  sails on toward a new one, where each leg is its own return (``TrainingWatersConfig.returns``). Its ``obs[b]`` is
+  the next leg's first observation and the next step is no restart; a recurrent state carries on (the same ship).
 - ``info`` holds arrays (B,) for the episodes that ended at this step, NaN elsewhere: ``episode_return``,
   ``episode_length``, ``success`` (1/0) and ``collision`` (1/0).
 
