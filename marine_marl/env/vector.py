@@ -2,12 +2,12 @@
 autoreset, per-episode statistics in ``info`` for the rows whose episode ended this step):
 
 - ``OwnShipVecEnv``: one row per environment, its own ship driven, every other ship scripted.
-- With ``leg_returns``, an arrival that draws a new goal ends the ship's return (``terminated``) while she sails on:
-  the return of a leg is what reaching that goal earns, not what the legs after it would (docs/model.md, "Returns
-  per leg").
 - ``FleetVecEnv``: one row per ship of every environment, all driven by the caller (one shared policy: parameter
   sharing), each with its own observations, rewards, episode and so recurrent state; an env step is one sample per
   ship that sails.
+- With ``leg_returns``, an arrival that draws a new goal ends the ship's return (``terminated``) while she sails on:
+  the return of a leg is what reaching that goal earns, not what the legs after it would (docs/model.md, "Returns
+  per leg").
 """
 
 from __future__ import annotations
@@ -23,8 +23,11 @@ from marine_marl.env.world import Outcome, World
 from marine_marl.scenario import Scenario
 
 
-class OwnShipVecEnv:
-    """B environments stepped together; the caller's actions drive each environment's own ship."""
+class _ShipRows:
+    """The learner's rows, each one ship of one environment of the World: ship ``ship[r]`` of env ``env[r]``; their
+    spaces, and what a step makes of the World's result for them. A view names its ``episode_end`` and its rows."""
+
+    episode_end: str
 
     def __init__(
         self,
@@ -33,63 +36,87 @@ class OwnShipVecEnv:
         hooks: WorldHooks | None = None,
         leg_returns: bool = False,
     ):
-        cfg = (config or EnvConfig()).model_copy(update={"episode_end": "own"})
-        self.world = w = World(scenarios, cfg, hooks)
+        cfg = (config or EnvConfig()).model_copy(update={"episode_end": self.episode_end})
+        self.world = w = World(self._scenarios(scenarios), cfg, hooks)
+        self.env, self.ship = self._ships(w)
         self.leg_returns = leg_returns
-        self.n_envs = w.n_envs
-        self._rows = np.arange(w.n_envs)
+        self.n_envs = len(self.env)
         low, high = w.observer.bounds()
         self.obs_low, self.obs_high = low.astype(np.float32), high.astype(np.float32)
-        own_rudder, own_speed = w.max_rudder_deg[self._rows, w.own], w.max_speed_kn[self._rows, w.own]
-        self.act_low = np.array([-own_rudder.min(), 0.0], np.float32)
-        self.act_high = np.array([own_rudder.min(), own_speed.min()], np.float32)
+        rudder, speed = self._rows(w.max_rudder_deg), self._rows(w.max_speed_kn)
+        self.act_low = np.array([-rudder.min(), 0.0], np.float32)
+        self.act_high = np.array([rudder.min(), speed.min()], np.float32)
         self.obs_dim, self.act_dim = len(low), 2
         self.layout = w.layout().name
-        self._driven = np.zeros((w.n_envs, w.n_ships), bool)
         self._actions = np.zeros((w.n_envs, w.n_ships, 2))
+        self._driven = np.zeros((w.n_envs, w.n_ships), bool)
 
-    def _own(self, a: np.ndarray) -> np.ndarray:
-        return a[self._rows, self.world.own]
+    def _scenarios(self, scenarios: Sequence[Scenario]) -> Sequence[Scenario]:
+        return scenarios
+
+    def _ships(self, world: World) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def _rows(self, a: np.ndarray) -> np.ndarray:
+        return a[self.env, self.ship]
 
     def reset(self, seed: int) -> np.ndarray:
         obs = self.world.reset(seed)
         self._return = np.zeros(self.n_envs)
         self._length = np.zeros(self.n_envs, np.int64)
-        return self._own(obs).astype(np.float32)
+        return self._rows(obs).astype(np.float32)
+
+    def _step(self, actions: np.ndarray, driven: np.ndarray, restarted: np.ndarray):
+        """Step the World with ``actions`` for the rows, the ships ``driven`` (B, N) the caller's; ``restarted`` (rows):
+        those whose step carries no learning signal (a restart, or a wait after the ship's end)."""
+        w = self.world
+        self._actions[self.env, self.ship] = actions
+        goals = self._rows(w.goals_reached)
+        res = w.step(self._actions, driven, autoreset=True)
+        reward = np.where(restarted, 0.0, self._rows(res.rewards.total))
+        terminated, truncated = self._rows(res.terminated), self._rows(res.truncated)
+        self._return += reward
+        self._length += ~restarted
+        ended = terminated | truncated
+        info = _episode_info(ended, self._return, self._length, self._rows(w.outcome), self._rows(w.goals_reached))
+        self._return[ended] = 0.0
+        self._length[ended] = 0
+        if self.leg_returns:  # a goal reached and a new one drawn (a restart sets goals_reached to 0)
+            terminated = terminated | ((self._rows(w.goals_reached) > goals) & ~restarted)
+        obs = self._rows(res.obs).astype(np.float32)
+        return obs, reward.astype(np.float32), terminated, truncated & ~terminated, restarted, info
+
+
+class OwnShipVecEnv(_ShipRows):
+    """B environments stepped together; the caller's actions drive each environment's own ship."""
+
+    episode_end = "own"
+
+    def _ships(self, world):
+        return np.arange(world.n_envs), world.own
 
     def step(self, actions: np.ndarray):
         w = self.world
-        own = w.own
-        self._driven[:] = False
-        self._driven[self._rows, own] = w.active[self._rows, own]
-        self._actions[self._rows, own] = actions
-        goals = self._own(w.goals_reached)
-        res = w.step(self._actions, self._driven, autoreset=True)
-        reward = self._own(res.rewards.total)
-        terminated, truncated = self._own(res.terminated), self._own(res.truncated)
-        reward = np.where(res.reset, 0.0, reward)
-        self._return += reward
-        self._length += ~res.reset
-        ended = terminated | truncated
-        info = _episode_info(ended, self._return, self._length, self._own(w.outcome), self._own(w.goals_reached))
-        self._return[ended] = 0.0
-        self._length[ended] = 0
-        if self.leg_returns:
-            terminated = terminated | _arrived(goals, self._own(w.goals_reached), res.reset)
-        return (
-            self._own(res.obs).astype(np.float32),
-            reward.astype(np.float32),
-            terminated,
-            truncated & ~terminated,
-            res.reset,
-            info,
-        )
+        self._driven[self.env, self.ship] = self._rows(w.active)
+        return self._step(actions, self._driven, w.needs_reset.copy())
 
 
-def _arrived(before: np.ndarray, after: np.ndarray, restarted: np.ndarray) -> np.ndarray:
-    """Rows whose ship reached a goal this step and drew a new one (``goals_reached`` went up; a restart sets it to
-    0)."""
-    return (after > before) & ~restarted
+class FleetVecEnv(_ShipRows):
+    """B environments stepped together, every ship driven by the caller: row r is ship ``ship[r]`` of environment
+    ``env[r]`` (the real ships only). A ship ends on its own (a collision ends the ships involved, the rest sail on;
+    arrival draws a new goal where the hooks say so); its row then waits, flagged ``restarted`` (no learning signal),
+    until its environment restarts with every ship ended."""
+
+    episode_end = "all"
+
+    def _scenarios(self, scenarios):
+        return [sc.with_controllers({s.id: EXTERNAL for s in sc.ships}) for sc in scenarios]
+
+    def _ships(self, world):
+        return np.nonzero(world.real)
+
+    def step(self, actions: np.ndarray):
+        return self._step(actions, self.world.real, ~self._rows(self.world.active))
 
 
 def _episode_info(ended, returns, lengths, outcome, goals_reached) -> dict:
@@ -105,61 +132,3 @@ def _episode_info(ended, returns, lengths, outcome, goals_reached) -> dict:
         "collision": np.where(ended, collided.astype(float), nan),
         "goals_reached": np.where(ended, goals_reached, 0),
     }
-
-
-class FleetVecEnv:
-    """B environments stepped together, every ship driven by the caller: row r is ship ``ship[r]`` of environment
-    ``env[r]`` (the real ships only). A ship ends on its own (a collision ends the ships involved, the rest sail on;
-    arrival draws a new goal where the hooks say so); its row then waits, flagged ``restarted`` (no learning signal),
-    until its environment restarts with every ship ended."""
-
-    def __init__(
-        self,
-        scenarios: Sequence[Scenario],
-        config: EnvConfig | None = None,
-        hooks: WorldHooks | None = None,
-        leg_returns: bool = False,
-    ):
-        cfg = (config or EnvConfig()).model_copy(update={"episode_end": "all"})
-        self.leg_returns = leg_returns
-        scenarios = [sc.with_controllers({s.id: EXTERNAL for s in sc.ships}) for sc in scenarios]
-        self.world = w = World(scenarios, cfg, hooks)
-        self.env, self.ship = np.nonzero(w.real)
-        self.n_envs = len(self.env)  # the learner's rows
-        low, high = w.observer.bounds()
-        self.obs_low, self.obs_high = low.astype(np.float32), high.astype(np.float32)
-        rudder, speed = w.max_rudder_deg[w.real], w.max_speed_kn[w.real]
-        self.act_low = np.array([-rudder.min(), 0.0], np.float32)
-        self.act_high = np.array([rudder.min(), speed.min()], np.float32)
-        self.obs_dim, self.act_dim = len(low), 2
-        self.layout = w.layout().name
-        self._actions = np.zeros((w.n_envs, w.n_ships, 2))
-
-    def _rows(self, a: np.ndarray) -> np.ndarray:
-        return a[self.env, self.ship]
-
-    def reset(self, seed: int) -> np.ndarray:
-        obs = self.world.reset(seed)
-        self._return = np.zeros(self.n_envs)
-        self._length = np.zeros(self.n_envs, np.int64)
-        return self._rows(obs).astype(np.float32)
-
-    def step(self, actions: np.ndarray):
-        w = self.world
-        sailing = self._rows(w.active)  # rows whose action counts this step
-        self._actions[self.env, self.ship] = actions
-        goals = self._rows(w.goals_reached)
-        res = w.step(self._actions, w.real, autoreset=True)
-        restarted = ~sailing  # a wait after the ship's end, or its env's restart: no reward, no ending
-        reward = self._rows(res.rewards.total)
-        terminated, truncated = self._rows(res.terminated), self._rows(res.truncated)
-        self._return += reward
-        self._length += sailing
-        ended = terminated | truncated
-        info = _episode_info(ended, self._return, self._length, self._rows(w.outcome), self._rows(w.goals_reached))
-        self._return[ended] = 0.0
-        self._length[ended] = 0
-        if self.leg_returns:
-            terminated = terminated | _arrived(goals, self._rows(w.goals_reached), restarted)
-        obs = self._rows(res.obs).astype(np.float32)
-        return obs, reward.astype(np.float32), terminated, truncated & ~terminated, restarted, info
