@@ -64,7 +64,7 @@ def test_resume_continues_the_iteration_count(tmp_path):
 
 
 def test_a_resumed_leg_may_anneal_the_learning_rate(tmp_path):
-    train("ppo-gru", _env, steps=64, seed=0, out_dir=tmp_path, config=TINY, progress=False)
+    train("ppo-gru", _env, steps=64, seed=0, out_dir=tmp_path, config={**TINY, "threads": 2}, progress=False)
     old = [{k: v for k, v in r.items() if k != "learning_rate"} for r in _rows(tmp_path)]
     with open(tmp_path / "progress.csv", "w", newline="") as f:  # a log from before the column existed
         writer = csv.DictWriter(f, fieldnames=list(old[0]))
@@ -72,6 +72,7 @@ def test_a_resumed_leg_may_anneal_the_learning_rate(tmp_path):
         writer.writerows(old)
     # a lower rate, constant to 96 steps, then to 0 at 160, and a longer discount horizon
     anneal = {**TINY, "learning_rate": 1e-4, "lr_anneal_steps": [96, 160], "bound_coef": 1.0, "gamma": 0.99}
+    anneal["threads"] = 1  # and on one thread: how fast, not what
     train("ppo-gru", _env, steps=160, seed=0, out_dir=tmp_path, config=anneal, resume=True, progress=False)
     rows = _rows(tmp_path)
     assert [{k: v for k, v in r.items() if k != "learning_rate"} for r in rows[:2]] == old

@@ -28,7 +28,7 @@ from marine_marl.learning.ppo import PPO
 from marine_marl.learning.vec_env import VecEnv
 
 # learner settings a resumed run may change (the next stage of a recipe); the rest are fixed
-RESUME_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma")
+RESUME_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma", "threads")  # threads: speed alone
 
 
 def train(
