@@ -177,6 +177,33 @@ def test_fleet_rows_are_every_ship_and_a_collision_ends_only_the_ships_involved(
     assert env.world.active[0, 0]
 
 
+def test_a_mixed_population_draws_the_learned_ships_at_each_episode_start():
+    from marine_marl.env.vector import FleetVecEnv
+
+    env = FleetVecEnv([load_scenario_text(FLEET)] * 4, learned_share=0.5, scripted="constant")
+    env.reset(3)
+    draws, waited = [], []
+    full_rudder = np.tile([25.0, 10.0], (env.n_envs, 1))
+    heading0 = env.world.heading.copy()
+    for t in range(200):
+        if t == 0 or env.world.steps.min() == 0:
+            draws.append(env.learned.copy())
+        learned = env._rows(env.learned).copy()
+        _, rew, term, trunc, restarted, info = env.step(full_rudder)
+        if t == 3:  # the scripted ships hold their course; the policy's turn at full rudder
+            turned = np.abs(env.world.heading - heading0) > 0.2
+            assert (turned == env.learned).all()
+        waited.append(restarted[~learned].all() and (rew[~learned] == 0).all() and not term[~learned].any())
+        assert np.isnan(info["episode_return"][~learned]).all()  # no episode of theirs is the learner's
+    assert all(waited)
+    assert len(draws) >= 3 and all(d.any(axis=1).all() for d in draws)  # at least one learned ship per env
+    assert any((a != b).any() for a, b in zip(draws, draws[1:]))  # drawn afresh
+    assert 0.3 < np.mean([d.mean() for d in draws]) < 0.8
+    again = FleetVecEnv([load_scenario_text(FLEET)] * 4, learned_share=0.5)
+    again.reset(3)
+    assert (again.learned == draws[0]).all()  # the same seed, the same draw
+
+
 def test_training_every_ship_counts_agent_steps(tmp_path):
     from click.testing import CliRunner
 

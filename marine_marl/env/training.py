@@ -82,6 +82,16 @@ class TrainingWatersConfig(BaseModel):
         "'all', every ship, driven by one shared policy (parameter sharing), each with its own observations, rewards "
         "and recurrent state, an env step giving one sample per ship that sails (``FleetVecEnv``).",
     )
+    learned_share: float = Field(
+        1.0,
+        gt=0.0,
+        le=1.0,
+        description="With agents 'all': the share of ships the policy drives, drawn per ship at each episode start, at "
+        "least one per environment (a mixed population); the others run ``scripted``.",
+    )
+    scripted: Literal["constant", "colregs"] = Field(
+        "constant", description="With learned_share below 1: the controller of the ships the policy does not drive."
+    )
     returns: Literal["episode", "leg"] = Field(
         "episode",
         description="What a return spans: 'episode', the whole 1000 steps, an arrival drawing a new goal and the "
@@ -99,6 +109,8 @@ class TrainingWatersConfig(BaseModel):
     def _fleet_has_no_traffic(self):
         if self.agents == "all" and self.ts_arrival_s is not None:
             raise ValueError("agents 'all' learns every ship, so there is no scripted traffic: leave ts_arrival_s out")
+        if self.agents == "own" and self.learned_share < 1.0:
+            raise ValueError("learned_share draws the learned ships among every ship: it needs agents 'all'")
         return self
 
 
@@ -127,8 +139,10 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv | FleetV
             scenarios.append(generate_scenario(seed * cfg.n_envs + b, int(n), "train", cfg.generator))
             continue
         scenarios.append(scenario_in(chart, origin, seed * cfg.n_envs + b, int(n), "train", cfg.generator))
-    vec_env = FleetVecEnv if cfg.agents == "all" else OwnShipVecEnv
-    return vec_env(scenarios, cfg.env, hooks=training_hooks(cfg, scenarios, counts), leg_returns=cfg.returns == "leg")
+    hooks, leg_returns = training_hooks(cfg, scenarios, counts), cfg.returns == "leg"
+    if cfg.agents == "all":
+        return FleetVecEnv(scenarios, cfg.env, hooks, leg_returns, cfg.learned_share, cfg.scripted)
+    return OwnShipVecEnv(scenarios, cfg.env, hooks, leg_returns)
 
 
 def training_hooks(cfg: TrainingWatersConfig, scenarios: list[Scenario], counts: np.ndarray) -> WorldHooks:

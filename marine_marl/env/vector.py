@@ -5,6 +5,9 @@ autoreset, per-episode statistics in ``info`` for the rows whose episode ended t
 - ``FleetVecEnv``: one row per ship of every environment, all driven by the caller (one shared policy: parameter
   sharing), each with its own observations, rewards, episode and so recurrent state; an env step is one sample per
   ship that sails.
+- With ``learned_share`` below 1, ``FleetVecEnv`` draws at each episode start which ships the policy drives, each
+  with that probability and at least one per environment; the others run the ``scripted`` controller and their rows
+  wait, as an ended ship's do (a mixed population).
 - With ``leg_returns``, an arrival that draws a new goal ends the ship's return (``terminated``) while she sails on:
   the return of a leg is what reaching that goal earns, not what the legs after it would (docs/model.md, "Returns
   per leg").
@@ -74,7 +77,8 @@ class _ShipRows:
         goals = self._rows(w.goals_reached)
         res = w.step(self._actions, driven, autoreset=True)
         reward = np.where(restarted, 0.0, self._rows(res.rewards.total))
-        terminated, truncated = self._rows(res.terminated), self._rows(res.truncated)
+        terminated = self._rows(res.terminated) & ~restarted  # a row without signal has no ending either
+        truncated = self._rows(res.truncated) & ~restarted
         self._return += reward
         self._length += ~restarted
         ended = terminated | truncated
@@ -105,18 +109,53 @@ class FleetVecEnv(_ShipRows):
     """B environments stepped together, every ship driven by the caller: row r is ship ``ship[r]`` of environment
     ``env[r]`` (the real ships only). A ship ends on its own (a collision ends the ships involved, the rest sail on;
     arrival draws a new goal where the hooks say so); its row then waits, flagged ``restarted`` (no learning signal),
-    until its environment restarts with every ship ended."""
+    until its environment restarts with every ship ended. With ``learned_share`` < 1, each episode the caller drives
+    a drawn share of the ships, the ``scripted`` controller the rest, whose rows wait all episode."""
 
     episode_end = "all"
 
+    def __init__(
+        self,
+        scenarios: Sequence[Scenario],
+        config: EnvConfig | None = None,
+        hooks: WorldHooks | None = None,
+        leg_returns: bool = False,
+        learned_share: float = 1.0,
+        scripted: str = "constant",
+    ):
+        self.learned_share, self.scripted = learned_share, scripted
+        super().__init__(scenarios, config, hooks, leg_returns)
+
     def _scenarios(self, scenarios):
-        return [sc.with_controllers({s.id: EXTERNAL for s in sc.ships}) for sc in scenarios]
+        name = EXTERNAL if self.learned_share >= 1.0 else self.scripted  # external: every ship needs an action
+        return [sc.with_controllers({s.id: name for s in sc.ships}) for sc in scenarios]
 
     def _ships(self, world):
         return np.nonzero(world.real)
 
+    def reset(self, seed: int) -> np.ndarray:
+        self._draws = np.random.default_rng(np.random.SeedSequence([seed, 11]))
+        self.learned = self.world.real.copy()
+        obs = super().reset(seed)
+        self._draw(np.ones(self.world.n_envs, bool))
+        return obs
+
+    def _draw(self, envs: np.ndarray) -> None:
+        """Which ships of the environments ``envs`` (B,) the caller drives in their new episode (``learned``)."""
+        if self.learned_share >= 1.0 or not envs.any():
+            return
+        real = self.world.real[envs]
+        pick = (self._draws.random(real.shape) < self.learned_share) & real
+        for row in np.flatnonzero(~pick.any(axis=1)):  # an env that teaches nothing would only cost time
+            pick[row, self._draws.choice(np.flatnonzero(real[row]))] = True
+        self.learned[envs] = pick
+
     def step(self, actions: np.ndarray):
-        return self._step(actions, self.world.real, ~self._rows(self.world.active))
+        w = self.world
+        starting = w.needs_reset.copy()  # envs whose new episode this step begins
+        out = self._step(actions, self.learned, ~self._rows(w.active & self.learned))
+        self._draw(starting)
+        return out
 
 
 def _episode_info(ended, returns, lengths, outcome, goals_reached) -> dict:
