@@ -139,10 +139,10 @@ def training_env(cfg: TrainingWatersConfig, seed: int) -> OwnShipVecEnv | FleetV
             scenarios.append(generate_scenario(seed * cfg.n_envs + b, int(n), "train", cfg.generator))
             continue
         scenarios.append(scenario_in(chart, origin, seed * cfg.n_envs + b, int(n), "train", cfg.generator))
-    hooks, leg_returns = training_hooks(cfg, scenarios, counts), cfg.returns == "leg"
+    rows = (scenarios, cfg.env, training_hooks(cfg, scenarios, counts), cfg.returns == "leg")
     if cfg.agents == "all":
-        return FleetVecEnv(scenarios, cfg.env, hooks, leg_returns, cfg.learned_share, cfg.scripted)
-    return OwnShipVecEnv(scenarios, cfg.env, hooks, leg_returns)
+        return FleetVecEnv(*rows, learned_share=cfg.learned_share, scripted=cfg.scripted)
+    return OwnShipVecEnv(*rows)
 
 
 def training_hooks(cfg: TrainingWatersConfig, scenarios: list[Scenario], counts: np.ndarray) -> WorldHooks:

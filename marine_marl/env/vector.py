@@ -114,17 +114,10 @@ class FleetVecEnv(_ShipRows):
 
     episode_end = "all"
 
-    def __init__(
-        self,
-        scenarios: Sequence[Scenario],
-        config: EnvConfig | None = None,
-        hooks: WorldHooks | None = None,
-        leg_returns: bool = False,
-        learned_share: float = 1.0,
-        scripted: str = "constant",
-    ):
+    def __init__(self, *args, learned_share: float = 1.0, scripted: str = "constant", **kwargs):
+        """``_ShipRows``' arguments, and the mixed population's."""
         self.learned_share, self.scripted = learned_share, scripted
-        super().__init__(scenarios, config, hooks, leg_returns)
+        super().__init__(*args, **kwargs)
 
     def _scenarios(self, scenarios):
         name = EXTERNAL if self.learned_share >= 1.0 else self.scripted  # external: every ship needs an action
