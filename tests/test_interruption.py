@@ -89,6 +89,25 @@ def test_a_signal_saves_after_the_iteration_and_resume_continues_exactly(tmp_pat
     assert all(torch.equal(w[0][k], w[1][k]) for k in w[0])
 
 
+def test_the_train_command_stopped_by_a_signal_exits_as_stopped(tmp_path):
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text("waters:\n  n_envs: 2\n  ts_counts: [1]\nlearner:\n  n_steps: 8\n  minibatches: 2\n  threads: 1\n")
+    cmd = [sys.executable, "-c", "from marine_marl.cli import main; main()", "train", "--algo", "ppo-mlp"]
+    cmd += ["--config", str(cfg)]
+    proc = subprocess.Popen([*cmd, "--steps", "1000000000", "--out", str(tmp_path / "run")], stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        while not (tmp_path / "run" / "progress.csv").is_file() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert proc.poll() is None, proc.communicate()
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 128 + signal.SIGTERM, err.decode()  # saved, but not done: a script must not go on
+    assert (tmp_path / "run" / "checkpoint.pt").is_file()
+
+
 def test_sigterm_from_outside_leaves_a_checkpoint_to_resume(tmp_path):
     code = (
         "import sys; from marine_marl.learning.train import train; from marine_marl.learning.vec_env import "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -80,6 +81,10 @@ def train(algo, config_path, steps, seed, out_dir, resume, agents):
         f"reward {last.get('episode_reward_mean', float('nan')):.1f}, success "
         f"{last.get('success_rate', float('nan')):.2f}; checkpoint {result['checkpoint']}"
     )
+    if result["stopped_by"] is not None:  # saved, but short of --steps: a caller must not take it as done
+        import signal
+
+        sys.exit(128 + signal.Signals[result["stopped_by"]].value)
 
 
 @click.command("plot-training")
