@@ -104,6 +104,7 @@ def test_plot_training(run_dir, tmp_path):
     res = CliRunner().invoke(main, ["plot-training", str(run_dir), "-o", str(out)])
     assert res.exit_code == 0, res.output
     assert "ppo-gru: 1 run(s)" in res.output
+    assert "converged at none: too few iterations" in res.output  # the Table 7 experiment's criterion
     assert out.read_bytes()[:4] == b"\x89PNG"
 
 

@@ -91,13 +91,14 @@ def train(algo, config_path, steps, seed, out_dir, resume, agents):
 @click.argument("run_dirs", nargs=-1, required=True, type=click.Path(file_okay=False, exists=True))
 @click.option("-o", "--out", "out_path", default="training.png", show_default=True, type=click.Path(dir_okay=False))
 def plot_training(run_dirs, out_path):
-    """Average episode reward against iterations (Fig. 8): runs grouped by algorithm, mean and spread over seeds."""
+    """Average episode reward against environment steps (Fig. 8): runs grouped by algorithm, mean and spread over
+    seeds, and where each settles by the Table 7 experiment's criterion (marine_marl/learning/convergence.py)."""
     from marine_marl.viz.training_plot import plot_training as plot
 
     summary = plot([Path(d) for d in run_dirs], out_path)
     for algo, s in summary.items():
         click.echo(
             f"{algo}: {s['runs']} run(s), {s['iterations']} iterations, converged at "
-            f"{s['converged_at'] if s['converged_at'] is not None else 'not converged'}"
+            f"{s['converged_at'] if s['converged_at'] is not None else 'none: ' + s['not_converged_because']}"
         )
     click.echo(f"wrote {out_path}")

@@ -14,6 +14,7 @@ import numpy as np
 
 from marine_marl.errors import InputError
 from marine_marl.learning.checkpoint import load_checkpoint
+from marine_marl.learning.convergence import WINDOW, settle_point, trailing_mean
 
 
 def read_run(run_dir: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
@@ -34,32 +35,10 @@ def read_run(run_dir: Path) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
     return algo, it, steps, reward
 
 
-def running_mean(x: np.ndarray, window: int) -> np.ndarray:
-    """Trailing mean over up to ``window`` values (fewer at the start), NaNs (no episode ended) skipped."""
-    out = np.empty(len(x))
-    for i in range(len(x)):
-        seg = x[max(0, i - window + 1) : i + 1]
-        out[i] = np.nanmean(seg) if np.isfinite(seg).any() else (out[i - 1] if i else 0.0)
-    return out
-
-
-def converged_at(it: np.ndarray, reward: np.ndarray, window: int = 20, tolerance: float = 0.05) -> int | None:
-    """The first iteration after which the running mean stays within ``tolerance`` of the final plateau's range."""
-    r = np.array(reward, float)
-    ok = ~np.isnan(r)
-    if ok.sum() < 2 * window:
-        return None
-    r = np.interp(np.arange(len(r)), np.flatnonzero(ok), r[ok])
-    smooth = np.convolve(r, np.ones(window) / window, mode="valid")
-    final = smooth[-window:].mean()
-    band = tolerance * (smooth.max() - smooth.min() + 1e-9)
-    outside = np.flatnonzero(np.abs(smooth - final) > band)
-    if len(outside) and outside[-1] >= len(smooth) - window:
-        return None  # still moving at the end
-    return int(it[(outside[-1] + 1 if len(outside) else 0) + window - 1])
-
-
-def plot_training(run_dirs: list[Path], out_path, window: int = 20) -> dict:
+def plot_training(run_dirs: list[Path], out_path) -> dict:
+    """Fig. 8 of the runs in ``run_dirs``, grouped by algorithm: each run's curve smoothed and where the mean curve
+    settles, by the one criterion of ``learning.convergence`` (the Table 7 experiment's), so that both report the
+    same point; writes ``out_path`` and its summary beside it as JSON."""
     groups: dict[str, list] = {}
     for d in run_dirs:
         algo, it, steps, reward = read_run(d)
@@ -69,21 +48,22 @@ def plot_training(run_dirs: list[Path], out_path, window: int = 20) -> dict:
     for algo, runs in sorted(groups.items()):
         n = min(len(it) for it, _, _ in runs)
         it, steps = runs[0][0][:n], runs[0][1][:n]
-        w = max(1, min(window, n // 5 or 1))
-        r = np.array([running_mean(rw[:n], w) for _, _, rw in runs])
+        span = float(steps[-1]) if n else 0.0
+        r = np.array([trailing_mean(steps, rw[:n], WINDOW * span) for _, _, rw in runs])
         mean, lo, hi = r.mean(axis=0), r.min(axis=0), r.max(axis=0)
         ax.plot(steps, mean, label=f"{algo} ({len(runs)} seed{'s' if len(runs) > 1 else ''})")
         ax.fill_between(steps, lo, hi, alpha=0.2)
-        settled = converged_at(it, mean, w)
+        point = settle_point(steps, mean)
         summary[algo] = {
             "runs": len(runs),
             "iterations": int(it[-1]) if n else 0,
             "env_steps": int(steps[-1]) if n else 0,
-            "converged_at": settled,
-            "converged_at_env_steps": int(steps[it == settled][0]) if settled is not None else None,
+            "converged_at": int(it[point["index"]]) if point["settled"] else None,
+            "converged_at_env_steps": point["env_steps"],
+            "not_converged_because": point["reason"],
         }
     ax.set_xlabel("environment steps")
-    ax.set_ylabel("average episode reward (running mean)")
+    ax.set_ylabel(f"average episode reward (trailing mean over {WINDOW:.0%} of the steps)")
     ax.set_title("Training curves (cf. Fig. 8)")
     ax.legend()
     ax.grid(True, lw=0.3)
