@@ -18,6 +18,15 @@ from marine_marl.errors import InputError
 OBS_LAYOUT = "marine_marl.obs.v1"
 CONTACTS_LAYOUT = OBS_LAYOUT + "+contacts"
 N_OS_STATE = 5  # [commanded rudder, commanded speed, heading error, distance to goal, collision flag] (Eq. 16)
+# The centralised critic's state (MAPPO): per other ship seen, [present, forward, starboard, relative velocity
+# forward, starboard, cos and sin of her heading relative, her heading error, the encounter held with her (5 flags)]
+CRITIC_SHIP_FEATURES = 13
+
+
+def critic_state_dim(n_ships: int) -> int:
+    """Width of the centralised critic's state seeing ``n_ships`` other ships: the episode's elapsed share, then
+    ``CRITIC_SHIP_FEATURES`` per ship."""
+    return 1 + CRITIC_SHIP_FEATURES * n_ships
 
 
 def has_contacts(layout_name: str) -> bool:

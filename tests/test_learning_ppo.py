@@ -190,11 +190,11 @@ def _success_rate(act, episodes=200, seed=123):
     return float(np.mean(ended))
 
 
-def test_ppo_mlp_learns_to_reach_the_goal():
+@pytest.mark.parametrize("critic", ["local", "central"])
+def test_ppo_mlp_learns_to_reach_the_goal(critic):
     env = PointGoalVecEnv(16)
-    ppo = PPO(
-        env, PPOConfig(torso="mlp", n_steps=64, epochs=8, learning_rate=1e-3, init_log_std=-0.5, threads=1), seed=0
-    )
+    cfg = PPOConfig(torso="mlp", n_steps=64, epochs=8, learning_rate=1e-3, init_log_std=-0.5, threads=1, critic=critic)
+    ppo = PPO(env, cfg.model_copy(update={"critic_ships": 1}), seed=0)
     ppo.start(0)
     for _ in range(6):  # 6,144 env steps
         ppo.iterate()
@@ -239,3 +239,25 @@ def test_reward_scaler_tracks_the_std_of_the_discounted_return():
         ret[ended] = 0.0
         scaler.observe(reward, ended, valid)
     assert scaler.std == pytest.approx(np.std(seen), rel=1e-3)
+
+
+def test_a_centralised_critic_replays_its_values_and_needs_a_state():
+    ppo = _ppo("gru", critic="central", critic_ships=1)
+    ppo.iterate()
+    ro = ppo.collect()
+    assert ro.critic_states.shape == (25, 6, 14)
+    assert ro.critic_states[..., 0].unique().numel() > 1  # the elapsed share changes with time
+    logp, value, _ = ppo.evaluate(ro, torch.tensor([4, 0]))
+    torch.testing.assert_close(logp, ro.logprobs[:, [4, 0]], rtol=0, atol=1e-6)
+    torch.testing.assert_close(value, ro.values[:-1, [4, 0]], rtol=0, atol=1e-6)
+    seen = ro.critic_states[:, [4, 0]].clone()
+    seen[..., 0] = -seen[..., 0]
+    _, other, _ = ppo.net(ro.obs[:, [4, 0]], ro.init_state[[4, 0]], ro.starts[:, [4, 0]], seen)
+    assert not torch.allclose(other, value)  # the value reads the state
+
+    class NoState:  # a VecEnv without critic_state
+        n_envs = 2
+
+    with pytest.raises(InputError, match="critic_state") as e:
+        PPO(NoState(), PPOConfig(critic="central", minibatches=1), seed=0)
+    assert e.value.key == "critic"

@@ -233,3 +233,62 @@ def _traffic(tmp_path):
     cfg = tmp_path / "traffic.yaml"
     cfg.write_text("waters:\n  n_envs: 4\n  ts_arrival_s: 300\n")
     return cfg
+
+
+CROSSING = """name: c
+max_steps: 100
+ships:
+  - {id: os, role: own, start: [0, 0], goal: [0, 3], heading_deg: 0, speed_kn: 10}
+  - {id: ts1, role: target, start: [0, 1], goal: [0, -3], heading_deg: 180, speed_kn: 10}
+  - {id: ts2, role: target, start: [2, 0], goal: [-3, 0], heading_deg: 270, speed_kn: 10}
+"""
+
+
+def test_the_critic_state_holds_the_other_ships_nearest_first_in_the_ships_frame():
+    from marine_marl.env.vector import FleetVecEnv
+    from marine_marl.layout import CRITIC_SHIP_FEATURES, critic_state_dim
+
+    env = FleetVecEnv([load_scenario_text(CROSSING)])
+    env.reset(0)
+    state = env.critic_state(3)
+    assert state.shape == (3, critic_state_dim(3)) and state.dtype == np.float32
+    assert (state[:, 0] == -1.0).all()  # no step taken yet
+    ships = state[:, 1:].reshape(3, 3, CRITIC_SHIP_FEATURES)
+    r, v = env.world.cfg.radar.range_nm, 2.0 * env.world.observer.max_speed
+    own = ships[0]  # the own ship (row 0) heads north at 10 kn
+    # ts1: 1 nm dead ahead on the opposite course, closing at 20 kn, a head-on encounter
+    np.testing.assert_allclose(own[0, :7], [1, 1 / r, 0, -20 / v, 0, -1, 0], atol=1e-6)
+    assert own[0, 8:].tolist() == [1, 0, 0, 0, 0]
+    # ts2: 2 nm on the starboard beam, heading west: a crossing in which the own ship gives way (Rule 15)
+    np.testing.assert_allclose(own[1, :7], [1, 0, 2 / r, -10 / v, -10 / v, 0, -1], atol=1e-6)
+    assert own[1, 8:].tolist() == [0, 0, 0, 1, 0]
+    assert (own[2] == 0).all()  # a third slot, no third ship: absent
+    np.testing.assert_allclose(ships[2, 0, 1:3], [2 / r, 0], atol=1e-6)  # ts2 sees the own ship 2 nm ahead
+    env.world.active[0, 1] = False  # ts1 ended: ts2 is the own ship's nearest now
+    np.testing.assert_allclose(env.critic_state(3)[0, 1:14], state[0, 14:27])
+    env.world.active[0, 1] = True
+    env.step(np.tile([[0.0, 10.0]], (3, 1)))
+    assert env.critic_state(3)[0, 0] == 2.0 / 100 - 1.0  # one step of 100
+
+
+def test_a_centralised_critic_trains_every_ship_and_its_checkpoint_drives(tmp_path):
+    from click.testing import CliRunner
+
+    from marine_marl.cli import main
+    from marine_marl.learning.checkpoint import Policy, load_checkpoint
+
+    cfg = tmp_path / "mappo.yaml"
+    cfg.write_text("waters:\n  n_envs: 4\n  ts_counts: [1, 2]\nlearner:\n  n_steps: 16\n  critic: central\n")
+    out = tmp_path / "run"
+    args = ["train", "--algo", "ppo-gru", "--agents", "all", "--config", str(cfg), "--out", str(out)]
+    res = CliRunner().invoke(main, [*args, "--steps", "10"])
+    assert res.exit_code == 0, res.output
+    ck = load_checkpoint(out / "checkpoint.pt")
+    assert ck["config"]["critic"] == "central"
+    assert ck["weights"]["critic.0.weight"].shape[1] == 128 + 1 + 13 * 6  # the torso's features and the state
+    policy = Policy.of(ck, out / "checkpoint.pt")  # acting needs the observation alone
+    obs = np.zeros((3, ck["layout"].obs_dim), np.float32)
+    assert policy.act(obs).shape == (3, 2)
+    res = CliRunner().invoke(main, [*args, "--steps", "200", "--resume"])
+    assert res.exit_code == 0, res.output
+    assert len((out / "progress.csv").read_text().splitlines()) == 3  # a header and two iterations

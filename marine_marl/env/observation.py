@@ -9,8 +9,17 @@ import numpy as np
 
 from marine_marl.controllers.base import ShipView
 from marine_marl.env.config import EnvConfig
-from marine_marl.layout import CONTACTS_LAYOUT, N_OS_STATE, OBS_LAYOUT, Layout, has_contacts
-from marine_marl.units import ms_to_kn
+from marine_marl.layout import (
+    CONTACTS_LAYOUT,
+    CRITIC_SHIP_FEATURES,
+    N_OS_STATE,
+    OBS_LAYOUT,
+    Layout,
+    critic_state_dim,
+    has_contacts,
+)
+from marine_marl.sensing.encounter import Encounter
+from marine_marl.units import ms_to_kn, wrap_pi
 
 if TYPE_CHECKING:
     from marine_marl.env.world import World
@@ -61,6 +70,56 @@ class Observer:
         out[b, i, 1, m] = np.clip(-(rel[:, 0] * east + rel[:, 1] * north), -lim, lim)
         out[b, i, 2, m] = np.clip(rel[:, 0] * north - rel[:, 1] * east, -lim, lim)  # the line turned 90° clockwise
         return out.reshape(B, N, 3 * n)
+
+    def critic_state(self, w: World, n_ships: int) -> np.ndarray:
+        """(B, N, ``critic_state_dim(n_ships)``) in [-1, 1]: what a centralised critic (MAPPO) sees of each ship's
+        situation beyond her observation, MAPPO's agent-specific global state. The episode's elapsed share
+        (2 steps / max_steps - 1), then her ``n_ships`` nearest other ships that sail, nearest first, absent ones
+        zero: present 1; position forward and to starboard of her bow and velocity relative to hers, likewise, over
+        the radar range and twice the fastest ship's speed (clipped); the other's heading relative to hers (cos,
+        sin); the other's heading error to her own route point over π (her intention); and the encounter she holds
+        with the other (one flag per ``Encounter`` but NONE)."""
+        B, N = w.n_envs, w.n_ships
+        k = min(n_ships, N - 1)
+        pair = w.active[:, :, None] & w.active[:, None, :] & ~np.eye(N, dtype=bool)
+        order = np.argsort(np.where(pair, w.report.range_nm, np.inf), axis=-1, kind="stable")[..., :k]  # (B, N, k)
+
+        def of_other(a):  # (B, N, N) pair array or (B, N) per-ship array of the other, at the sorted slots
+            a = a if a.ndim == 3 else np.broadcast_to(a[:, None, :], (B, N, N))
+            return np.take_along_axis(a, order, -1)
+
+        present = of_other(pair)
+        rng, brg = of_other(w.report.range_nm), of_other(w.report.rel_bearing)
+        rel_heading = of_other(w.heading) - w.heading[..., None]
+        sin_h, cos_h = np.sin(w.heading)[..., None], np.cos(w.heading)[..., None]
+        rel_e = of_other(w.vel_kn[..., 0]) - w.vel_kn[..., 0][..., None]
+        rel_n = of_other(w.vel_kn[..., 1]) - w.vel_kn[..., 1][..., None]
+        r, v = self.cfg.radar.range_nm, 2.0 * self.max_speed
+        encounter = of_other(w.enc_state.encounter)[..., None] == np.arange(1, len(Encounter))
+        ships = np.concatenate(
+            [
+                np.stack(
+                    [
+                        np.ones_like(rng),
+                        rng * np.cos(brg) / r,
+                        rng * np.sin(brg) / r,
+                        (rel_e * sin_h + rel_n * cos_h) / v,  # forward: along her heading
+                        (rel_e * cos_h - rel_n * sin_h) / v,  # to starboard: her heading turned 90° clockwise
+                        np.cos(rel_heading),
+                        np.sin(rel_heading),
+                        wrap_pi(of_other(w.heading_error)) / np.pi,
+                    ],
+                    axis=-1,
+                ),
+                encounter,
+            ],
+            axis=-1,
+        )
+        ships = np.where(present[..., None], np.clip(ships, -1.0, 1.0), 0.0)
+        out = np.zeros((B, N, critic_state_dim(n_ships)))
+        out[..., 0] = 2.0 * np.minimum(w.steps / w.max_steps, 1.0)[:, None] - 1.0
+        out[..., 1 : 1 + k * CRITIC_SHIP_FEATURES] = ships.reshape(B, N, -1)
+        return out
 
     def bounds(self, contacts: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(low, high) of ``observe``'s columns, shared by every ship (the largest vessel's limits; a contact's

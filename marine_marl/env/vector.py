@@ -69,6 +69,12 @@ class _ShipRows:
         self._length = np.zeros(self.n_envs, np.int64)
         return self._rows(obs).astype(np.float32)
 
+    def critic_state(self, n_ships: int) -> np.ndarray:
+        """(rows, ``critic_state_dim(n_ships)``) float32: each row's state for a centralised critic, after the last
+        step (``Observer.critic_state``)."""
+        w = self.world
+        return self._rows(w.observer.critic_state(w, n_ships)).astype(np.float32)
+
     def _step(self, actions: np.ndarray, driven: np.ndarray, restarted: np.ndarray):
         """Step the World with ``actions`` for the rows, the ships ``driven`` (B, N) the caller's; ``restarted`` (rows):
         those whose step carries no learning signal (a restart, or a wait after the ship's end)."""

@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from torch import nn
 
 from marine_marl.errors import InputError
-from marine_marl.layout import radar_dims
+from marine_marl.layout import critic_state_dim, radar_dims
 from marine_marl.learning.vec_env import EpisodeLog, VecEnv, unit_to_box
 
 
@@ -73,6 +73,15 @@ class PPOConfig(BaseModel):
     bound_coef: float = Field(
         0.0,
         description="Weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md).",
+    )
+    critic: Literal["local", "central"] = Field(
+        "local",
+        description="What the value sees: 'local', the ship's own observation (IPPO when every ship learns); "
+        "'central', also the environment's state (``VecEnv.critic_state``: MAPPO's centralised critic). The policy "
+        "sees the observation alone either way.",
+    )
+    critic_ships: int = Field(
+        6, ge=1, description="With critic 'central': how many other ships, nearest first, the critic's state holds."
     )
     vf_coef: float = Field(0.5, description="Weight of the value loss.")
     max_grad_norm: float = Field(0.5, gt=0.0, description="Gradients are clipped to this global norm.")
@@ -160,14 +169,16 @@ class Torso(nn.Module):
 
 
 class ActorCritic(nn.Module):
-    """Normalised observation -> shared torso -> actor head (Gaussian mean in [-1, 1] units) and critic head."""
+    """Normalised observation -> shared torso -> actor head (Gaussian mean in [-1, 1] units) and critic head; a
+    centralised critic's head also takes the environment's state (already in [-1, 1]) beside the torso's features."""
 
     def __init__(self, obs_low, obs_high, act_dim: int, cfg: PPOConfig, n_radar: int = 0):
         super().__init__()
         self.norm = ObsNorm(obs_low, obs_high, n_radar, cfg.near_field_nm)
         self.torso = Torso(cfg.torso, self.norm.out_dim, cfg.hidden)
         self.actor = mlp([cfg.hidden, *cfg.head_sizes, act_dim], out_gain=0.01)  # initial mean ~ mid-box
-        self.critic = mlp([cfg.hidden, *cfg.head_sizes, 1], out_gain=1.0)
+        self.n_critic_state = critic_state_dim(cfg.critic_ships) if cfg.critic == "central" else 0
+        self.critic = mlp([cfg.hidden + self.n_critic_state, *cfg.head_sizes, 1], out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(cfg.init_log_std)))
         initial = torch.zeros(self.torso.state_size)
         if cfg.learn_initial_state:
@@ -179,15 +190,19 @@ class ActorCritic(nn.Module):
         """The state of ``n`` episodes that start (B, size)."""
         return self.initial.detach().expand(n, -1).clone()
 
-    def forward(self, obs, state, starts):
-        """obs (T, B, obs_dim), state (B, size), starts (T, B) -> mean (T, B, act), value (T, B), state."""
+    def forward(self, obs, state, starts, critic_state=None):
+        """obs (T, B, obs_dim), state (B, size), starts (T, B), and for a centralised critic its state
+        (T, B, n_critic_state) -> mean (T, B, act), value (T, B), state."""
         features, state = self.torso(self.norm(obs), state, starts, self.initial)
-        return self.actor(features), self.critic(features).squeeze(-1), state
+        seen = features if critic_state is None else torch.cat([features, critic_state], -1)
+        return self.actor(features), self.critic(seen).squeeze(-1), state
 
     def mean_action(self, obs, state):
-        """One step for a batch (B, obs_dim), no episode starts (the caller zeroes those states): mean, state."""
-        mean, _, state = self(obs[None], state, torch.zeros(1, len(obs), dtype=torch.bool))
-        return mean[0], state
+        """One step for a batch (B, obs_dim), no episode starts (the caller zeroes those states): mean, state. The
+        critic is not run: acting needs the observation alone."""
+        no_starts = torch.zeros(1, len(obs), dtype=torch.bool)
+        features, state = self.torso(self.norm(obs[None]), state, no_starts, self.initial)
+        return self.actor(features)[0], state
 
 
 LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
@@ -274,6 +289,7 @@ class Rollout:
     truncated: torch.Tensor  # (T, B) bool
     valid: torch.Tensor  # (T, B) bool: not a restart step
     init_state: torch.Tensor  # (B, state_size): the torso state before obs[0]
+    critic_states: torch.Tensor | None  # (T, B, n_critic_state) for a centralised critic, else None
 
 
 class PPO:
@@ -284,6 +300,12 @@ class PPO:
             raise InputError(
                 f"minibatches must be between 1 and the number of environments ({env.n_envs}), got {cfg.minibatches}",
                 key="minibatches",
+            )
+        if cfg.critic == "central" and not hasattr(env, "critic_state"):
+            raise InputError(
+                f"critic 'central' needs an environment with a state for it (critic_state); {type(env).__name__} "
+                "has none",
+                key="critic",
             )
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(seed)
@@ -302,8 +324,15 @@ class PPO:
         self.state = self.net.initial_state(self.env.n_envs)
         self.rewards.ret[:] = 0.0
 
+    def critic_state(self) -> torch.Tensor | None:
+        """(1, B, n_critic_state): the environments' state for a centralised critic now; None for a local one."""
+        if self.cfg.critic != "central":
+            return None
+        return torch.from_numpy(self.env.critic_state(self.cfg.critic_ships))[None]
+
     def collect(self) -> Rollout:
         env, T, B = self.env, self.cfg.n_steps, self.env.n_envs
+        central = self.cfg.critic == "central"
         ro = Rollout(
             obs=torch.zeros(T, B, env.obs_dim),
             starts=torch.zeros(T, B, dtype=torch.bool),
@@ -315,15 +344,19 @@ class PPO:
             truncated=torch.zeros(T, B, dtype=torch.bool),
             valid=torch.zeros(T, B, dtype=torch.bool),
             init_state=self.state.clone(),
+            critic_states=torch.zeros(T, B, self.net.n_critic_state) if central else None,
         )
         log_std = self.net.log_std.detach()
         with torch.no_grad():
             for t in range(T):
-                mean, value, self.state = self.net(self.obs[None], self.state, self.starts[None])
+                seen = self.critic_state()
+                mean, value, self.state = self.net(self.obs[None], self.state, self.starts[None], seen)
                 u = mean[0] + log_std.exp() * torch.randn_like(mean[0])
                 obs, reward, term, trunc, restarted, info = env.step(unit_to_box(u.numpy(), env.act_low, env.act_high))
                 ro.obs[t], ro.starts[t], ro.actions[t] = self.obs, self.starts, u
                 ro.logprobs[t], ro.values[t] = gaussian_logprob(u, mean[0], log_std), value[0]
+                if central:
+                    ro.critic_states[t] = seen[0]
                 ro.rewards[t] = torch.as_tensor(reward)
                 ro.terminated[t], ro.truncated[t] = torch.as_tensor(term), torch.as_tensor(trunc)
                 ro.valid[t] = ~torch.as_tensor(restarted)
@@ -332,7 +365,8 @@ class PPO:
                 self.obs = torch.tensor(obs, dtype=torch.float32)
                 self.starts = torch.tensor(restarted, dtype=torch.bool)  # zero the state before the next obs
             # Bootstrap on the next observation; the state is not advanced (the next rollout processes it again).
-            ro.values[T] = self.net(self.obs[None], self.state, self.starts[None])[1][0]
+            seen = self.critic_state()
+            ro.values[T] = self.net(self.obs[None], self.state, self.starts[None], seen)[1][0]
         ro.rewards /= self.rewards.std  # scaled by the running std of the discounted return
         self.env_steps += T * B
         return ro
@@ -340,7 +374,8 @@ class PPO:
     def evaluate(self, ro: Rollout, envs: torch.Tensor):
         """Replay the whole rollout of environments ``envs`` from its saved state: log-probs and values (T, len) and
         the Gaussian means (T, len, act_dim)."""
-        mean, value, _ = self.net(ro.obs[:, envs], ro.init_state[envs], ro.starts[:, envs])
+        seen = None if ro.critic_states is None else ro.critic_states[:, envs]
+        mean, value, _ = self.net(ro.obs[:, envs], ro.init_state[envs], ro.starts[:, envs], seen)
         return gaussian_logprob(ro.actions[:, envs], mean, self.net.log_std), value, mean
 
     def learning_rate(self) -> float:

@@ -18,6 +18,10 @@ Semantics (Gymnasium's NEXT-STEP autoreset), for every environment b of the batc
 - ``info`` holds arrays (B,) for the episodes that ended at this step, NaN elsewhere: ``episode_return``,
   ``episode_length``, ``success`` (1/0) and ``collision`` (1/0).
 
+- ``critic_state(n_ships)`` (optional: a centralised critic needs it) returns (B, ``critic_state_dim(n_ships)``)
+  float32 in [-1, 1], each environment's state beyond its observation after the last ``reset`` or ``step``, for the
+  value alone (MAPPO); the policy never sees it.
+
 So a learner acting on the terminal observation at step t+1 computes its value naturally (the bootstrap of a
 truncation), masks the restarted step out of every loss, and resets a recurrent state before it processes the
 observation that a restarted step returned.
@@ -28,6 +32,8 @@ from __future__ import annotations
 from typing import Protocol
 
 import numpy as np
+
+from marine_marl.layout import critic_state_dim
 
 
 class VecEnv(Protocol):
@@ -121,6 +127,14 @@ class PointGoalVecEnv:
         self.pos[envs] = self.rng.uniform(-0.8, 0.8, (k, 2))
         self.goal[envs] = self.rng.uniform(-0.8, 0.8, (k, 2))
         self.t[envs], self.ret[envs], self.ended[envs] = 0, 0.0, False
+
+    def critic_state(self, n_ships: int) -> np.ndarray:
+        """The layout's critic state, for tests of a centralised critic: the episode's elapsed share, then what the
+        observation holds again (goal - position, position); zeros fill the rest."""
+        out = np.zeros((self.n_envs, critic_state_dim(n_ships)), np.float32)
+        out[:, 0] = 2.0 * self.t / self.max_steps - 1.0
+        out[:, 1:5] = self._obs()[:, :4] / 2.0
+        return out
 
     def _obs(self) -> np.ndarray:
         return np.concatenate([self.goal - self.pos, self.pos, np.zeros((self.n_envs, self.pad))], 1).astype(np.float32)
