@@ -107,6 +107,24 @@ def test_the_next_call_skips_what_is_done_and_writes_the_outputs(experiment):
     assert "not settled" in (out / "convergence.md").read_text()
 
 
+def test_a_ddpg_run_is_not_begun_in_a_sitting_too_short_to_finish_it(experiment, tmp_path):
+    import shutil
+
+    out = tmp_path / "out"
+    shutil.copytree(experiment[0], out)
+    stages = _stages(out)
+    stages["train ddpg s0"]["wall_s"] = 5000.0  # as if seed 0 had taken 5000 s
+    (out / "stages.json").write_text(json.dumps(stages))
+    (tmp_path / "recipe.yaml").write_text(RECIPE)
+    cmd = _command(tmp_path, "--until", "3000")
+    cmd[cmd.index("--seeds") + 1 : cmd.index("--seeds") + 2] = ["0", "1"]
+    cmd[cmd.index("--algos") + 1 : cmd.index("--algos") + 3] = ["ddpg"]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 75, res.stderr
+    assert "train ddpg s1 needs one sitting, about 6,000 s" in res.stderr
+    assert "train ddpg s1" not in _stages(out)  # nothing begun: the next sitting starts it afresh
+
+
 def test_a_removed_output_is_made_again_and_nothing_else(experiment):
     out, *_ = experiment
     before = _stages(out)

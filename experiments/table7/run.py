@@ -93,6 +93,9 @@ PAPER_CONVERGENCE = {  # §4.2, Fig. 8: iterations (of a size the paper does not
     "ddpg": "suboptimal convergence within 2,000",
 }
 EX_TEMPFAIL = 75  # sysexits.h: a temporary failure, to be retried
+# Learners whose checkpoint does not hold all their state (DDPG's replay buffer, which a resumed run refills): under
+# --until, their training starts only if the sitting has the time to finish it.
+ONE_SITTING = ("ddpg",)
 
 
 class Stage(NamedTuple):
@@ -214,6 +217,13 @@ def last_env_steps(run_dir: Path) -> int:
     with open(run_dir / "progress.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     return int(rows[-1]["env_steps"]) if rows else 0
+
+
+def one_sitting_wall(log: dict, algo: str) -> float:
+    """The time to set aside for training ``algo`` in one sitting: 1.2 times the longest finished run of it in
+    ``log``, 0 before any (the first one shows it)."""
+    walls = [r["wall_s"] for n, r in log.items() if n.startswith(f"train {algo} ") and r.get("done")]
+    return 1.2 * max(walls, default=0.0)
 
 
 def sha256(path: Path) -> str:
@@ -507,6 +517,11 @@ def main(args) -> int:
             shutil.rmtree(work)  # its episodes were of an earlier checkpoint (before the budget was raised)
         if deadline is not None and time.monotonic() >= deadline:
             raise Stop("--until", EX_TEMPFAIL)
+        kind, algo = name.split()[:2]
+        if deadline is not None and kind == "train" and algo in ONE_SITTING and not rec:
+            need = one_sitting_wall(log, algo)
+            if deadline - time.monotonic() < need:
+                raise Stop(f"--until: {name} needs one sitting, about {need:,.0f} s, and less is left", EX_TEMPFAIL)
         t0 = time.monotonic()
         log[name] = rec = {**rec, "key": key, "done": False}  # the key first: a stopped stage goes on, not over
         try:
