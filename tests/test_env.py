@@ -11,6 +11,7 @@ from pettingzoo.utils.conversions import parallel_to_aec
 
 import marine_marl
 from marine_marl.env import MarineGymEnv, MarineParallelEnv, Outcome, World
+from marine_marl.env.config import env_config
 from marine_marl.errors import InputError
 from marine_marl.scenario import load_scenario, load_scenario_text
 from marine_marl.sensing.encounter import Compliance, Encounter
@@ -172,11 +173,21 @@ def test_radar_contacts_give_the_ts_velocity_along_and_across_its_line(ts_headin
     assert env.world.layout().name == "marine_marl.obs.v1+contacts:37"
 
 
-@pytest.mark.parametrize("ts_side, authority, want", [(-1, "duty", 14.0), (-1, "action_area", 20.0), (1, "duty", 20.0)])
-def test_speed_authority_in_the_action_area(ts_side, authority, want):
-    # "duty": a stand-on ship keeps her speed (Rule 17); one that must give way gets the speed she asks
+@pytest.mark.parametrize(
+    "ts_side, authority, ceiling, want",
+    [
+        (-1, "duty", "vessel", 14.0),
+        (-1, "action_area", "vessel", 20.0),
+        (1, "duty", "vessel", 20.0),
+        (1, "duty", "free", 14.0),
+        (-1, "action_area", "free", 14.0),
+    ],
+)
+def test_speed_authority_in_the_action_area(ts_side, authority, ceiling, want):
+    # "duty": a stand-on ship keeps her speed (Rule 17); one that must give way gets the speed she asks, up to the
+    # free speed with the "free" ceiling
     sc = _own_ship_and_crossing_ts(0.0, (2.0 * ts_side, 2.2), 90.0 if ts_side < 0 else 270.0)
-    env = marine_marl.parallel_env(sc, speed_authority=authority)
+    env = marine_marl.parallel_env(sc, speed_authority=authority, encounter_speed_max=ceiling)
     env.reset(seed=0)
     while env.world.report.n_in_action_area[0, 0] == 0:
         env.step({"os": [0.0, 20.0]})
@@ -187,6 +198,25 @@ def test_speed_authority_in_the_action_area(ts_side, authority, want):
     assert not env.world.report.in_danger[0, 0]
     env.step({"os": [0.0, 20.0]})
     assert env.world.command[0, 0, 1] == want
+    env.step({"os": [0.0, 5.0]})
+    assert env.world.command[0, 0, 1] == (14.0 if authority == "duty" and ts_side < 0 else 5.0)  # slowing is free
+
+
+def test_above_the_free_speed_only_in_immediate_danger():
+    # the "free" ceiling: a TS closing head-on from 1 nm enters the action area at once and the domain later; the
+    # own ship asking 20 kn gets 14 kn until then, 20 kn inside
+    env = marine_marl.parallel_env(_own_ship_and_crossing_ts(0.0, (0.0, 1.0), 180.0), encounter_speed_max="free")
+    env.reset(seed=0)
+    got = {False: set(), True: set()}
+    for _ in range(40):
+        report = env.world.report  # the command of a step follows what the step before it sensed
+        crowded, danger = bool(report.n_in_action_area[0, 0]), bool(report.in_danger[0, 0])
+        env.step({"os": [0.0, 20.0]})
+        if env.agents and crowded:
+            got[danger].add(float(env.world.command[0, 0, 1]))
+    assert got == {False: {14.0}, True: {20.0}}, got
+    with pytest.raises(InputError, match="free_speed_kn"):
+        env_config(encounter_speed_max="free", free_speed_kn=None)
 
 
 @pytest.mark.parametrize("window_s", [0.0, 20.0])

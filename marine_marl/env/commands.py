@@ -21,9 +21,12 @@ def authorised_speed(
 ) -> np.ndarray:
     """The commanded speed (B, N) a learning ship gets for the ``speed`` it asks (§3.3.2): ``free_speed_kn`` while no
     TS is in its action area; with ``speed_authority`` "duty", also the speed it had (``held_kn``) while the TSs in it
-    set no duty to act (none head-on, overtaken or to give way to, none in its domain): Rule 17 stands it on."""
+    set no duty to act (none head-on, overtaken or to give way to, none in its domain): Rule 17 stands it on. With
+    ``encounter_speed_max`` "free", no more than ``free_speed_kn`` unless a TS is in its domain."""
     if cfg.free_speed_kn is None:
         return speed
+    if cfg.encounter_speed_max == "free":
+        speed = np.where(report.in_danger, speed, np.minimum(speed, cfg.free_speed_kn))
     crowded = report.n_in_action_area > 0
     if cfg.speed_authority == "duty":
         duty = DUTY_TO_ACT[encounter].any(axis=-1) | report.in_danger

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from marine_marl.errors import InputError, read_yaml_mapping
 from marine_marl.rewards.terms import RewardConfig
@@ -47,6 +47,12 @@ class EnvConfig(BaseModel):
         "overtaking, giving way) or is in its domain, the "
         "speed held otherwise (Rule 17); action_area, while any "
         "TS is in its action area (§3.3.2 read alone).",
+    )
+    encounter_speed_max: Literal["vessel", "free"] = Field(
+        "vessel",
+        description="The most a speed action gets while a TS is in the action area: vessel, the vessel's maximum "
+        "(§3.3.2 read alone); free, free_speed_kn, the vessel's maximum only while a TS is inside the ship's domain "
+        "(immediate danger, Rules 2 and 8): the speed authority prevents collisions, it does not make up time.",
     )
     transit_autopilot: bool = Field(
         True,
@@ -94,6 +100,12 @@ class EnvConfig(BaseModel):
         description="Batches of at least this many environments spread physics "
         "and radar over numba's threads (same numbers either way).",
     )
+
+    @model_validator(mode="after")
+    def _a_ceiling_needs_a_free_speed(self):
+        if self.encounter_speed_max == "free" and self.free_speed_kn is None:
+            raise ValueError("encounter_speed_max 'free' caps the speed at free_speed_kn: give free_speed_kn")
+        return self
 
 
 def env_config(**overrides) -> EnvConfig:
