@@ -1,4 +1,5 @@
-"""Checkpoint surgery: a network widened to take the radar contacts acts as before, and trains on from there."""
+"""Checkpoint surgery: a network widened to take the radar contacts, or its critic the centralised state, acts as
+before, and trains on from there."""
 
 import numpy as np
 import pytest
@@ -101,3 +102,37 @@ def test_checkpoint_add_contacts_command(tmp_path):
     again = runner.invoke(main, ["checkpoint", "add-contacts", str(dst), str(tmp_path / "again.pt")])
     assert again.exit_code == 1
     assert "already sees the radar contacts" in again.output
+
+
+def test_a_critic_made_central_values_as_before_and_trains_on(tmp_path):
+    from marine_marl.layout import critic_state_dim
+
+    src, dst = tmp_path / "local.pt", tmp_path / "central.pt"
+    _checkpoint(src, "ppo-gru")
+    result = CliRunner().invoke(main, ["checkpoint", "central-critic", str(src), str(dst), "--critic-ships", "2"])
+    assert result.exit_code == 0, result.output
+    n = critic_state_dim(2)
+    ck_src, ck_dst = load_checkpoint(src), load_checkpoint(dst)
+    assert ck_dst["config"]["critic"] == "central" and ck_dst["config"]["critic_ships"] == 2
+    old = build_net("ppo-gru", make_config("ppo-gru", ck_src["config"]), NARROW)
+    new = build_net("ppo-gru", make_config("ppo-gru", ck_dst["config"]), NARROW)
+    old.load_state_dict(ck_src["weights"])
+    new.load_state_dict(ck_dst["weights"])
+    rng = np.random.default_rng(0)
+    obs = torch.as_tensor(_observations(rng, 3, contacts=False)[None], dtype=torch.float32).expand(4, 3, -1)
+    starts, state = torch.zeros(4, 3, dtype=torch.bool), old.initial_state(3)
+    seen = torch.as_tensor(rng.uniform(-1, 1, (4, 3, n)), dtype=torch.float32)
+    mean_old, value_old, _ = old(obs, state, starts)
+    mean_new, value_new, _ = new(obs, state, starts, seen)
+    torch.testing.assert_close(mean_new, mean_old, rtol=0, atol=0)
+    torch.testing.assert_close(value_new, value_old, rtol=0, atol=1e-6)  # the state's weights are zero
+    index = [k for k, _ in new.named_parameters()].index("critic.0.weight")
+    moments = ck_dst["train_state"]["optimizer"]["state"][index]
+    assert moments["exp_avg"].shape == (8, 8 + n) and not moments["exp_avg"][:, 8:].any()
+    adam = torch.optim.Adam(new.parameters())
+    adam.load_state_dict(ck_dst["train_state"]["optimizer"])
+    for p in new.parameters():
+        p.grad = torch.ones_like(p)
+    adam.step()  # a moment of the wrong shape would raise here
+    again = CliRunner().invoke(main, ["checkpoint", "central-critic", str(dst), str(tmp_path / "again.pt")])
+    assert again.exit_code == 1 and "central already" in again.output

@@ -21,3 +21,16 @@ def add_contacts(src, dst):
 
     layout = widen(src, dst)
     click.echo(f"{dst}: layout {layout.name}, {layout.obs_dim} observations")
+
+
+@checkpoint.command("central-critic")
+@click.argument("src", type=click.Path(dir_okay=False, exists=True))
+@click.argument("dst", type=click.Path(dir_okay=False))
+@click.option("--critic-ships", type=click.IntRange(min=1), default=6, show_default=True, help="Other ships it sees.")
+def central_critic(src, dst, critic_ships):
+    """Write to DST the PPO checkpoint SRC with a centralised critic (MAPPO; ``critic: central``), every weight from
+    the critic's state zero: its values are SRC's until ``marine-marl train --resume`` trains it on."""
+    from marine_marl.learning.surgery import central_critic as widen
+
+    n = widen(src, dst, critic_ships)
+    click.echo(f"{dst}: critic central, {n} inputs of state beside the torso's features")
