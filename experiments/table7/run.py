@@ -77,6 +77,13 @@ parser.add_argument(
 )
 parser.add_argument("--workers", type=int, default=2, metavar="N", help="benchmark worker processes (default: 2)")
 parser.add_argument(
+    "--threads",
+    type=int,
+    metavar="N",
+    help="torch threads of each training run from this call on (speed alone, so no part of the recipe; default: "
+    "the learner's, 2); 1 with NUMBA_NUM_THREADS=1 and --workers 1 leaves a core to other work",
+)
+parser.add_argument(
     "--until",
     type=float,
     metavar="SECONDS",
@@ -425,7 +432,8 @@ def main(args) -> int:
         raise InputError("this folder holds an experiment with another recipe or --waters; use another --out", str(exp))
     write_atomic(exp, json.dumps(settings, indent=2) + "\n")
     for algo in args.algos:  # what `marine-marl train --config` reads: the shared waters, the algorithm's learner
-        cfg = {"waters": waters, "learner": learners.get(algo) or {}}
+        learner = {**(learners.get(algo) or {}), **({} if args.threads is None else {"threads": args.threads})}
+        cfg = {"waters": waters, "learner": learner}
         write_atomic(out / "configs" / f"{algo}.yaml", yaml.safe_dump(cfg, sort_keys=False))
     scenarios = benchmark_scenarios(args.waters)
     env = TrainingWatersConfig.model_validate(waters).env  # the benchmark's environment is the training one
