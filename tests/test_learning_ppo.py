@@ -261,3 +261,18 @@ def test_a_centralised_critic_replays_its_values_and_needs_a_state():
     with pytest.raises(InputError, match="critic_state") as e:
         PPO(NoState(), PPOConfig(critic="central", minibatches=1), seed=0)
     assert e.value.key == "critic"
+
+
+def test_a_minibatch_of_rows_that_only_waited_is_skipped():
+    # a mixed population's scripted ships wait all episode: a minibatch of them alone has nothing to learn from
+    ppo = _ppo("gru")
+    ro = ppo.collect()
+    ro.valid[:, :2] = False  # envs 0 and 1 only waited
+    ro.valid[1:, 2] = False  # env 2 taught once
+    before = [p.detach().clone() for p in ppo.net.parameters()]
+    ppo.rng = np.random.default_rng(0)
+    ppo.cfg = ppo.cfg.model_copy(update={"minibatches": 6})  # one env per minibatch
+    stats = ppo.update(ro)
+    assert all(torch.isfinite(p).all() for p in ppo.net.parameters())
+    assert any(not torch.equal(a, b) for a, b in zip(before, ppo.net.parameters()))  # the others did teach
+    assert np.isfinite(stats["policy_loss"])

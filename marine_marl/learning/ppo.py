@@ -397,9 +397,11 @@ class PPO:
         for _ in range(cfg.epochs):
             for group in np.array_split(self.rng.permutation(self.env.n_envs), cfg.minibatches):
                 envs = torch.from_numpy(group)
+                mask = ro.valid[:, envs]
+                if mask.sum() < 2:  # rows that only waited (ships of a mixed population): nothing to standardise
+                    continue
                 logp, value, mean = self.evaluate(ro, envs)
                 entropy = (self.net.log_std + 0.5 + LOG_SQRT_2PI).sum()  # state-independent: same for every sample
-                mask = ro.valid[:, envs]
                 m, n = mask.float(), mask.sum().clamp(min=1)
                 a = adv[:, envs]
                 a = (a - a[mask].mean()) / (a[mask].std() + 1e-8)  # standardised per minibatch
@@ -423,7 +425,7 @@ class PPO:
                     sums["clip_frac"] += (((ratio - 1).abs() > cfg.clip_coef).float() * m).sum().item() / n.item()
                 n_updates += 1
         self.iteration += 1
-        return {**{k: v / n_updates for k, v in sums.items()}, "learning_rate": lr}
+        return {**{k: v / max(n_updates, 1) for k, v in sums.items()}, "learning_rate": lr}
 
     def iterate(self) -> dict:
         """One iteration: a rollout and an update; losses and the episodes that ended meanwhile."""
