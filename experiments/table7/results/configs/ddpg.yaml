@@ -7,4 +7,5 @@ waters:
   - 4
   - 5
   - 6
-learner: {}
+learner:
+  threads: 1
