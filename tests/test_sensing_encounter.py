@@ -271,6 +271,37 @@ def test_no_risk_of_collision_no_duty():
     assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT
 
 
+@pytest.mark.parametrize(
+    "ts, start, departed, why",
+    [
+        ((0.0, 2.0, 180.0, 10.0), (0, 0, 0, 14), (0, 0, -60, 14), "head-on, a turn to port"),
+        ((-1.0, 0.9, 90.0, 8.0), (0, 0, 0, 14), (0, 0, 45, 14), "stand-on, a turn away"),
+    ],
+)
+def test_a_departure_that_opens_the_cpa_buys_no_freedom_with_the_held_motion(ts, start, departed, why):
+    held = EncounterConfig(risk_motion="held")
+    for cfg, want in ((CFG, Compliance.COMPLIANT), (held, Compliance.VIOLATION)):
+        state = EncounterState.zeros(1, 2)
+        assess(start, ts, state=state, cfg=cfg)
+        assert state.encounter[0, 0, 1] != Encounter.NONE
+        rep, _ = assess(departed, ts, state=state, cfg=cfg)
+        assert state.encounter[0, 0, 1] != Encounter.NONE  # still closing: the encounter holds
+        assert rep.dcpa_nm[0, 0, 1] >= CFG.safe_cpa_nm, why  # the departure itself opened the CPA
+        assert rep.compliance[0, 0, 1] == want, (why, cfg.risk_motion)
+
+
+def test_with_the_held_motion_a_position_clear_of_the_ts_frees_the_observer():
+    held = EncounterConfig(risk_motion="held")
+    state = EncounterState.zeros(1, 2)
+    ts = (0.0, 2.0, 180.0, 10.0)
+    assess((0, 0, 0, 14), ts, state=state, cfg=held)
+    rep, _ = assess((0.3, 0.5, 0, 14), ts, state=state, cfg=held)  # back on her course, 0.3 nm to starboard
+    assert rep.compliance[0, 0, 1] == Compliance.VIOLATION
+    rep, _ = assess((1.2, 0.5, 0, 14), ts, state=state, cfg=held)  # back on her course, 1.2 nm to starboard
+    assert rep.in_action_area[0, 0, 1] and state.encounter[0, 0, 1] == Encounter.HEAD_ON
+    assert rep.compliance[0, 0, 1] == Compliance.COMPLIANT
+
+
 def test_multi_ship_and_inactive_ships():
     ships = [(0, 0, 0, 14), (0, 2, 180, 10), (1.0, 1.0, 270, 8), (0, 10, 180, 10)]
     rep, _ = assess(*ships)

@@ -24,10 +24,13 @@ alteration to starboard moves a head-on TS onto the port bow, which read afresh 
 
 Compliance, per pair and step, while the TS is in the action area: IMMEDIATE_DANGER when it is inside the observer's
 domain (Rule 2/8 departure: not judged); else COMPLIANT when the predicted CPA is at least ``safe_cpa_nm`` (no risk of
-collision, no duty) or the encounter's rule holds, VIOLATION otherwise. The rules, with "altered" measured from the
-heading held at the encounter's start (+ to starboard). A turn under way does not count until it has made a readily
-apparent alteration (Rule 8(b)): credited by yaw rate, a policy that swings its heading to and fro earns compliance
-while holding its course on average.
+collision, no duty) or the encounter's rule holds, VIOLATION otherwise. With ``risk_motion: held`` that CPA is the one
+of the course and speed the observer held when the encounter began, from where she is now: turning away as the
+stand-on ship, or to port head-on, then buys no freedom from the rule until her new position alone clears the TS.
+
+The rules, with "altered" measured from the heading held at the encounter's start (+ to starboard). A turn under way
+does not count until it has made a readily apparent alteration (Rule 8(b)): credited by yaw rate, a policy that swings
+its heading to and fro earns compliance while holding its course on average.
 
 - HEAD_ON: altered ≥ ``alteration_deg`` to starboard.
 - CROSSING_GIVE_WAY: (altered ≥ ``alteration_deg`` to starboard or slowed by ``speed_reduction_frac``) and not going
@@ -42,6 +45,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from enum import IntEnum
+from typing import Literal
 
 import numba
 import numpy as np
@@ -90,6 +94,12 @@ class EncounterConfig(BaseModel):
         gt=0.0,
         description="Predicted CPA with no risk of collision, nm: above Table "
         "3's crossing (0.8 nm, where the OS still gives way).",
+    )
+    risk_motion: Literal["present", "held"] = Field(
+        "present",
+        description="The motion whose predicted CPA, at least safe_cpa_nm, frees the observer from the encounter's "
+        "rule: her present one, or the one she held when the encounter began ('held': a departure from the rule that "
+        'opens the CPA is not paid as compliance; docs/model.md, "No risk, no duty").',
     )
     course_window_s: float = Field(
         20.0,
@@ -198,6 +208,7 @@ def assess_encounters(
         cfg.stand_on_course_deg * deg,
         cfg.stand_on_speed_kn,
         cfg.safe_cpa_nm,
+        cfg.risk_motion == "held",
         cfg.multi_ship_min,
         cfg.still_speed_kn,
         action_area.d_f_nm,
@@ -270,6 +281,16 @@ def _rule_holds(enc, altered, speed, start_speed, passes_ahead, alteration, slow
 
 
 @numba.njit(cache=True)
+def _held_dcpa(rx, ry, vel_ts, heading0, speed0, still_kn):
+    """Predicted CPA (nm) of the TS at (rx, ry) nm and velocity ``vel_ts`` (kn) had the observer kept the course and
+    speed she held when the encounter began; the present range once that motion no longer closes."""
+    wx, wy = vel_ts[0] - speed0 * np.sin(heading0), vel_ts[1] - speed0 * np.cos(heading0)
+    w2 = wx * wx + wy * wy
+    t_h = max(-(rx * wx + ry * wy) / w2, 0.0) if w2 > still_kn * still_kn else 0.0
+    return np.sqrt((rx + wx * t_h) ** 2 + (ry + wy * t_h) ** 2)
+
+
+@numba.njit(cache=True)
 def _encounter_kernel(
     pos,
     vel,
@@ -283,6 +304,7 @@ def _encounter_kernel(
     hold_course,
     hold_speed,
     safe_cpa,
+    held_risk,
     multi_min,
     still_kn,
     d_f,
@@ -356,7 +378,12 @@ def _encounter_kernel(
                 else:
                     # At the CPA, is the observer in front of the TS's beam? (-c is the observer relative to the TS.)
                     passes_ahead = -(cx * np.sin(heading[b, j]) + cy * np.cos(heading[b, j])) > 0.0
-                    ok = dcpa[b, i, j] >= safe_cpa or _rule_holds(
+                    free = dcpa[b, i, j] >= safe_cpa
+                    if held_risk and st_enc[b, i, j] != Encounter.NONE:
+                        free = (
+                            _held_dcpa(rx, ry, vel[b, j], st_heading[b, i, j], st_speed[b, i, j], still_kn) >= safe_cpa
+                        )
+                    ok = free or _rule_holds(
                         st_enc[b, i, j],
                         _wrap(heading[b, i] - st_heading[b, i, j]),
                         speed_i,
