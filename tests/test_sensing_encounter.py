@@ -251,6 +251,25 @@ def test_stand_on_holds_course_and_speed_until_immediate_danger():
     assert rep.compliance[0, 0, 1] == Compliance.IMMEDIATE_DANGER
 
 
+def test_a_stand_on_ship_left_late_is_free_to_act_but_not_to_port():
+    ts_far, ts_near = (-1.0, 0.9, 90.0, 8.0), (-0.5, 0.45, 90.0, 8.0)  # from port; near: under 3 min to the CPA
+    late = EncounterConfig(stand_on_late_tcpa_s=180.0)
+    for cfg in (CFG, late):
+        for course, want_late in ((30, Compliance.COMPLIANT), (-30, Compliance.VIOLATION)):
+            state = EncounterState.zeros(1, 2)
+            assess((0, 0, 0, 14), ts_far, state=state, cfg=cfg)
+            assert state.encounter[0, 0, 1] == Encounter.CROSSING_STAND_ON
+            rep, _ = assess((0, 0, course, 14), ts_near, state=state, cfg=cfg)
+            assert 0 < rep.tcpa_s[0, 0, 1] <= 180.0 and rep.dcpa_nm[0, 0, 1] < CFG.safe_cpa_nm
+            assert not rep.immediate_danger[0, 0, 1]
+            want = want_late if cfg is late else Compliance.VIOLATION
+            assert rep.compliance[0, 0, 1] == want, (course, cfg.stand_on_late_tcpa_s)
+    state = EncounterState.zeros(1, 2)
+    assess((0, 0, 0, 14), ts_far, state=state, cfg=late)
+    rep, _ = assess((0, 0, 30, 14), ts_far, state=state, cfg=late)  # with time left she must still stand on
+    assert rep.tcpa_s[0, 0, 1] > 180.0 and rep.compliance[0, 0, 1] == Compliance.VIOLATION
+
+
 def test_overtaking_either_side():
     state = EncounterState.zeros(1, 2)
     ts = (0.0, 1.0, 0.0, 5.0)

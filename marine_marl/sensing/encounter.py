@@ -37,7 +37,8 @@ its heading to and fro earns compliance while holding its course on average.
   to pass ahead of the TS (at the CPA the observer is not in front of her beam).
 - OVERTAKING: altered ≥ ``alteration_deg`` either way, or slowed (Rule 13 names no side).
 - BEING_OVERTAKEN, CROSSING_STAND_ON (Rule 17): heading within ``stand_on_course_deg`` and speed within
-  ``stand_on_speed_kn`` of those at the encounter's start.
+  ``stand_on_speed_kn`` of those at the encounter's start; once the time to the CPA (of the held motion with
+  ``risk_motion: held``) is at most ``stand_on_late_tcpa_s``, free to act, in a crossing not to port.
 - NONE (a TS in the action area that no rule concerns): COMPLIANT.
 """
 
@@ -89,6 +90,13 @@ class EncounterConfig(BaseModel):
     )
     stand_on_course_deg: float = Field(5.0, gt=0.0, description="Stand-on: heading kept within this, deg.")
     stand_on_speed_kn: float = Field(1.0, gt=0.0, description="Stand-on: speed kept within this, kn.")
+    stand_on_late_tcpa_s: float = Field(
+        0.0,
+        ge=0.0,
+        description="Stand-on: with the risk still there this near the CPA (time to it at most this, s) she is free "
+        "to act, in a crossing not to port (Rule 17(a)(ii), (c)); 0: only immediate danger frees her. The judge's "
+        "early_tcpa_s is 180 s.",
+    )
     safe_cpa_nm: float = Field(
         1.0,
         gt=0.0,
@@ -209,6 +217,7 @@ def assess_encounters(
         cfg.stand_on_speed_kn,
         cfg.safe_cpa_nm,
         cfg.risk_motion == "held",
+        cfg.stand_on_late_tcpa_s,
         cfg.multi_ship_min,
         cfg.still_speed_kn,
         action_area.d_f_nm,
@@ -267,7 +276,7 @@ def classify_situation(beta_ts, beta_os, closing, head_on, abaft):
 
 
 @numba.njit(cache=True)
-def _rule_holds(enc, altered, speed, start_speed, passes_ahead, alteration, slow_frac, hold_course, hold_speed):
+def _rule_holds(enc, altered, speed, start_speed, passes_ahead, alteration, slow_frac, hold_course, hold_speed, late):
     slowed = speed <= (1.0 - slow_frac) * start_speed
     if enc == Encounter.HEAD_ON:
         return altered >= alteration
@@ -276,18 +285,21 @@ def _rule_holds(enc, altered, speed, start_speed, passes_ahead, alteration, slow
     if enc == Encounter.OVERTAKING:
         return abs(altered) >= alteration or slowed
     if enc == Encounter.BEING_OVERTAKEN or enc == Encounter.CROSSING_STAND_ON:
+        if late:  # free to act, in a crossing not to port (Rule 17(a)(ii), (c))
+            return not (enc == Encounter.CROSSING_STAND_ON and altered < -hold_course)
         return abs(altered) <= hold_course and abs(speed - start_speed) <= hold_speed
     return True
 
 
 @numba.njit(cache=True)
-def _held_dcpa(rx, ry, vel_ts, heading0, speed0, still_kn):
-    """Predicted CPA (nm) of the TS at (rx, ry) nm and velocity ``vel_ts`` (kn) had the observer kept the course and
-    speed she held when the encounter began; the present range once that motion no longer closes."""
+def _held_cpa(rx, ry, vel_ts, heading0, speed0, still_kn):
+    """Predicted CPA (nm) and time to it (h) of the TS at (rx, ry) nm and velocity ``vel_ts`` (kn) had the observer
+    kept the course and speed she held when the encounter began; the present range, at 0 h, once that motion no longer
+    closes."""
     wx, wy = vel_ts[0] - speed0 * np.sin(heading0), vel_ts[1] - speed0 * np.cos(heading0)
     w2 = wx * wx + wy * wy
     t_h = max(-(rx * wx + ry * wy) / w2, 0.0) if w2 > still_kn * still_kn else 0.0
-    return np.sqrt((rx + wx * t_h) ** 2 + (ry + wy * t_h) ** 2)
+    return np.sqrt((rx + wx * t_h) ** 2 + (ry + wy * t_h) ** 2), t_h
 
 
 @numba.njit(cache=True)
@@ -305,6 +317,7 @@ def _encounter_kernel(
     hold_speed,
     safe_cpa,
     held_risk,
+    late_s,
     multi_min,
     still_kn,
     d_f,
@@ -378,12 +391,10 @@ def _encounter_kernel(
                 else:
                     # At the CPA, is the observer in front of the TS's beam? (-c is the observer relative to the TS.)
                     passes_ahead = -(cx * np.sin(heading[b, j]) + cy * np.cos(heading[b, j])) > 0.0
-                    free = dcpa[b, i, j] >= safe_cpa
+                    d_risk, t_risk = dcpa[b, i, j], t_h
                     if held_risk and st_enc[b, i, j] != Encounter.NONE:
-                        free = (
-                            _held_dcpa(rx, ry, vel[b, j], st_heading[b, i, j], st_speed[b, i, j], still_kn) >= safe_cpa
-                        )
-                    ok = free or _rule_holds(
+                        d_risk, t_risk = _held_cpa(rx, ry, vel[b, j], st_heading[b, i, j], st_speed[b, i, j], still_kn)
+                    ok = d_risk >= safe_cpa or _rule_holds(
                         st_enc[b, i, j],
                         _wrap(heading[b, i] - st_heading[b, i, j]),
                         speed_i,
@@ -393,6 +404,7 @@ def _encounter_kernel(
                         slow_frac,
                         hold_course,
                         hold_speed,
+                        t_risk * 3600.0 <= late_s,
                     )
                     compliance[b, i, j] = Compliance.COMPLIANT if ok else Compliance.VIOLATION
                 count += inside
