@@ -114,6 +114,21 @@ def test_colregs_cases():
     )  # γ_h / d floored at d_goal
 
 
+def test_a_violation_weight_of_its_own_charges_breaches_alone_more():
+    comp = np.zeros((1, 3, 3), np.int8)
+    cfg = RewardConfig(gamma=1.0, gamma_violation=5.0)
+    for row, want in (
+        ([C.COMPLIANT, 0], 1.0 * 2.0),
+        ([C.VIOLATION, 0], -5.0 * 2.0),
+        ([C.COMPLIANT, C.VIOLATION], -2.0 * 2.0),
+    ):
+        comp[0, 0, 1:] = row
+        assert rewards(3, cfg, compliance=comp).colregs[0, 0] == pytest.approx(want), row
+        assert rewards(3, cfg.model_copy(update={"gamma_violation": None}), compliance=comp).colregs[0, 0] == (
+            pytest.approx(1.0 * 2.0 * (row.count(C.COMPLIANT) - row.count(C.VIOLATION)) / len([r for r in row if r]))
+        )
+
+
 def test_domain_penalty_deepens_with_the_violation():
     radar = np.full((1, 2, N_LINES), 5.0)
     radar[0, 0, 0], radar[0, 0, 5] = 0.1, 0.15  # 0.1 and 0.05 nm inside the 0.2 nm domain

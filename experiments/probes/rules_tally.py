@@ -28,7 +28,8 @@ args = parser.parse_args()
 torch.set_num_threads(1)
 config = read_env_config(args.env) if args.env else EnvConfig()
 paths = sorted(Path("scenarios/benchmark").glob("*.yaml"))[:: args.every]
-kept, judged, breaches, speeds, outcomes = Counter(), Counter(), Counter(), [], Counter()
+kept, judged, breaches, outcomes = Counter(), Counter(), Counter(), Counter()
+encounters = Counter()  # judged encounters, and those that kept every rule
 for path in paths:
     sc = load_scenario(path)
     own = next(s.id for s in sc.ships if s.role == "own")
@@ -38,6 +39,8 @@ for path in paths:
     for e in metrics["colregs"]["encounters"]:
         if e["ship"] != own or e["verdict"] == NOT_JUDGED:
             continue
+        encounters["judged"] += 1
+        encounters["kept"] += e["verdict"] != VIOLATION
         for rule, v in e["rules"].items():
             if v["verdict"] == NOT_APPLICABLE:
                 continue
@@ -46,6 +49,8 @@ for path in paths:
             if v["verdict"] == VIOLATION:
                 breaches[e["type"], re.sub(r"[-\d.]+", "#", v["reason"].split(";")[0])] += 1
 print(f"{len(paths)} scenarios, own ship's outcomes: {dict(outcomes)}")
+share = encounters["kept"] / max(encounters["judged"], 1)
+print(f"encounters judged {encounters['judged']}, every rule kept in {share:.2f}")
 print("| encounter | rule | judged | kept |")
 print("|---|---|---|---|")
 for (kind, rule), n in sorted(judged.items()):

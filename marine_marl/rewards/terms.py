@@ -12,7 +12,8 @@ Read as follows (docs/model.md, "Rewards (Eq. 18–23)", gives the reasons):
   (immediate danger); else γ_h / max(d_t, d_goal) if no TS is in the action area; else γ · d_t · (n_compliant −
   n_violating) / (n_compliant + n_violating) over the TSs in the action area, which for one TS is +γ d_t when compliant
   and −γ d_t when not (the printed cases have the two labels swapped, "contrary to" getting the reward). The floor
-  d_goal keeps γ_h / d_t finite on the step the goal is reached.
+  d_goal keeps γ_h / d_t finite on the step the goal is reached. Not in the paper, off by default: the violating TSs
+  weighed by γ_v instead of γ: d_t (γ n_compliant − γ_v n_violating) / (n_compliant + n_violating).
 - Eq. 21, domain: ζ exp(Σ_i (r_θi − ξ_i)² / s) over the lines with ξ_i < r_θi, 0 when none; ζ < 0 makes it a penalty
   that deepens with the violation. The printed exponent also carries a factor of the goal distance, which would make
   the penalty grow exponentially with distance from the goal (e^18 for a deep violation 8 nm out), against the text
@@ -51,6 +52,12 @@ class RewardConfig(BaseModel):
         "m", description="Unit of the distances in Eq. 19 (docs/model.md: in nm the term is too small to guide)."
     )
     gamma: float = Field(6.0, description="COLREGs reward weight γ (Eq. 20), per nm.")
+    gamma_violation: float | None = Field(
+        None,
+        description="γ_v: Eq. 20's weight of the violating TSs, per nm, where it differs from γ (not in the paper; "
+        "none: γ). With γ_v > γ a breach costs more than keeping the rule pays, so that the term does not pay for "
+        'lingering in an encounter (docs/model.md, "Rewards (Eq. 18–23)").',
+    )
     gamma_h: float = Field(2.0, description="COLREGs reward hyperparameter γ_h (Eq. 20), nm.")
     zeta: float = Field(-3.5, description="Ship domain reward weight ζ (Eq. 21; ξ in Table 2).")
     domain_depth_scale_nm2: float = Field(
@@ -124,6 +131,7 @@ def compute_rewards(
         beta,
         cfg.course_keeping,
         cfg.gamma,
+        cfg.gamma if cfg.gamma_violation is None else cfg.gamma_violation,
         cfg.gamma_h,
         cfg.zeta,
         cfg.domain_depth_scale_nm2,
@@ -155,6 +163,7 @@ def _reward_kernel(
     beta,
     kappa,
     gamma,
+    gamma_v,
     gamma_h,
     zeta,
     depth_scale,
@@ -190,7 +199,7 @@ def _reward_kernel(
                 colregs = gamma_h / max(d, goal_radius)
                 guided += kappa * (np.cos(heading_error[b, i]) - 1.0)  # course keeping, off at κ = 0
             else:
-                colregs = gamma * d * (n_ok - n_bad) / (n_ok + n_bad)
+                colregs = d * (gamma * n_ok - gamma_v * n_bad) / (n_ok + n_bad)
             # Eq. 21: the summed squared depth of the lines inside the domain.
             squares = 0.0
             violated = False
