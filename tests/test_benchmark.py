@@ -4,6 +4,7 @@ import json
 from pathlib import Path
 
 import pytest
+import torch
 from click.testing import CliRunner
 
 from marine_marl.cli import main
@@ -106,3 +107,13 @@ def test_the_ts_reading_is_the_scenarios_unless_overridden_and_each_table_says_w
         assert e.file == str(tmp_path / "collide" / "scenarios.json")
     else:
         raise AssertionError("episodes of two readings mixed in one folder")
+
+
+@pytest.mark.parametrize("chosen, want", [(None, 1), ("2", 2)])
+def test_a_worker_runs_one_torch_thread_unless_the_caller_chose(monkeypatch, chosen, want):
+    if chosen is None:
+        monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    else:
+        monkeypatch.setenv("OMP_NUM_THREADS", chosen)
+    with bm._pool(1) as pool:
+        assert pool.submit(torch.get_num_threads).result() == want

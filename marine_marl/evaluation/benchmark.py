@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import signal
 import threading
 import warnings
@@ -58,8 +59,11 @@ PAPER_TABLE7 = {
 }  # successes of 50 with 2, 4, 6 TSs
 
 
-def _ignore_sigint() -> None:
+def _start_worker() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # a Ctrl-C reaches the workers too: the parent alone handles it
+    # one torch thread per worker (before torch is first imported), unless the caller chose: workers of two threads
+    # each oversubscribe the cores, and a batch of one gains nothing from a second thread
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
 def _job(args) -> list[dict]:
@@ -179,7 +183,7 @@ def _pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     """A pool of spawned workers that an exception, KeyboardInterrupt included, shuts down at once: the jobs not
     started are cancelled and the workers terminated. SIGTERM is raised as KeyboardInterrupt meanwhile (main thread
     only), so that it too takes them down rather than leave them running."""
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_start_worker)
     catch = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, signal.default_int_handler) if catch else None
     try:
