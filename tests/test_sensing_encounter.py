@@ -309,6 +309,20 @@ def test_a_departure_that_opens_the_cpa_buys_no_freedom_with_the_held_motion(ts,
         assert rep.compliance[0, 0, 1] == want, (why, cfg.risk_motion)
 
 
+def test_with_the_held_motion_turning_until_the_pair_opens_does_not_end_the_encounter():
+    ts = (-1.0, 0.9, 90.0, 8.0)  # from port: the observer stands on
+    for cfg, want_enc, want in (
+        (CFG, Encounter.NONE, Compliance.COMPLIANT),
+        (EncounterConfig(risk_motion="held"), Encounter.CROSSING_STAND_ON, Compliance.VIOLATION),
+    ):
+        state = EncounterState.zeros(1, 2)
+        assess((0, 0, 0, 14), ts, state=state, cfg=cfg)
+        rep, _ = assess((0, 0, 90, 14), ts, state=state, cfg=cfg)  # turned away onto the TS's course, outrunning her
+        assert rep.tcpa_s[0, 0, 1] < 0.0  # the pair opens
+        assert state.encounter[0, 0, 1] == want_enc, cfg.risk_motion
+        assert rep.compliance[0, 0, 1] == want, cfg.risk_motion
+
+
 def test_with_the_held_motion_a_position_clear_of_the_ts_frees_the_observer():
     held = EncounterConfig(risk_motion="held")
     state = EncounterState.zeros(1, 2)

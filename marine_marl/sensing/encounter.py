@@ -25,8 +25,9 @@ alteration to starboard moves a head-on TS onto the port bow, which read afresh 
 Compliance, per pair and step, while the TS is in the action area: IMMEDIATE_DANGER when it is inside the observer's
 domain (Rule 2/8 departure: not judged); else COMPLIANT when the predicted CPA is at least ``safe_cpa_nm`` (no risk of
 collision, no duty) or the encounter's rule holds, VIOLATION otherwise. With ``risk_motion: held`` that CPA is the one
-of the course and speed the observer held when the encounter began, from where she is now: turning away as the
-stand-on ship, or to port head-on, then buys no freedom from the rule until her new position alone clears the TS.
+of the course and speed the observer held when the encounter began, from where she is now, and so is the closing that
+holds the encounter: turning away as the stand-on ship, or to port head-on, then buys no freedom from the rule (by
+the CPA or by no longer closing) until her new position alone clears the TS.
 
 The rules, with "altered" measured from the heading held at the encounter's start (+ to starboard). A turn under way
 does not count until it has made a readily apparent alteration (Rule 8(b)): credited by yaw rate, a policy that swings
@@ -377,8 +378,12 @@ def _encounter_kernel(
                 danger[b, i, j] = close
                 geo = classify_situation(beta_ts, beta_os, t_h > 0.0, head_on, abaft)
                 situation[b, i, j] = geo
+                # The CPA that frees her, and its time: of the present motion, or of the held one (risk_motion).
+                d_risk, t_risk = dcpa[b, i, j], t_h
+                if held_risk and st_enc[b, i, j] != Encounter.NONE:
+                    d_risk, t_risk = _held_cpa(rx, ry, vel[b, j], st_heading[b, i, j], st_speed[b, i, j], still_kn)
                 # Hold the encounter from entry to the action area until the TS leaves it or the pair stops closing.
-                if not inside or t_h <= 0.0:
+                if not inside or t_risk <= 0.0:
                     st_enc[b, i, j] = Encounter.NONE
                 elif st_enc[b, i, j] == Encounter.NONE and geo != Encounter.NONE:
                     st_enc[b, i, j] = geo
@@ -391,9 +396,6 @@ def _encounter_kernel(
                 else:
                     # At the CPA, is the observer in front of the TS's beam? (-c is the observer relative to the TS.)
                     passes_ahead = -(cx * np.sin(heading[b, j]) + cy * np.cos(heading[b, j])) > 0.0
-                    d_risk, t_risk = dcpa[b, i, j], t_h
-                    if held_risk and st_enc[b, i, j] != Encounter.NONE:
-                        d_risk, t_risk = _held_cpa(rx, ry, vel[b, j], st_heading[b, i, j], st_speed[b, i, j], still_kn)
                     ok = d_risk >= safe_cpa or _rule_holds(
                         st_enc[b, i, j],
                         _wrap(heading[b, i] - st_heading[b, i, j]),
