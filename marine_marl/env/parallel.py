@@ -131,7 +131,7 @@ class MarineParallelEnv(ParallelEnv):
             )
         if not self.agents:  # after the last agent ended, a step changes nothing
             return {}, {}, {}, {}, {}
-        unknown = set(actions) - set(self.possible_agents)
+        unknown = actions.keys() - self._index.keys()
         if unknown:
             raise InputError(f"unknown agent(s) {sorted(unknown, key=repr)}; agents are {self.possible_agents}")
         a = np.zeros((1, w.n_ships, 2))
@@ -210,6 +210,8 @@ class MarineParallelEnv(ParallelEnv):
 def _action(agent: str, action) -> np.ndarray:
     """An agent's action as 2 float64s; InputError naming the agent for anything but 2 real numbers (non-finite ones
     are the World's to refuse)."""
+    if isinstance(action, np.ndarray) and action.shape == (2,) and action.dtype.kind in "iuf":
+        return action  # the common case, spared the checks below
     try:
         act = np.asarray(action)
     except (ValueError, TypeError):  # ragged nesting

@@ -38,7 +38,7 @@ from marine_marl.sensing.ship_domain import domain_radii
 from marine_marl.units import KN, NM, kn_to_ms, wrap_pi
 from marine_marl.vessel import load_vessel_type
 from marine_marl.vessel.disturbances import weather_array
-from marine_marl.vessel.dynamics import ShipState, ground_velocity, vessel_params
+from marine_marl.vessel.dynamics import ShipState, velocity_over_ground, vessel_params
 from marine_marl.vessel.dynamics import step as dynamics_step
 
 __all__ = ["Outcome", "StepResult", "World"]
@@ -253,8 +253,8 @@ class World:
             if bad.any():
                 b, i = np.argwhere(bad)[0]
                 raise InputError(f"action {a[b, i].tolist()} for agent {self.ids[b][i]!r} is not finite")
-            rudder = np.clip(a[..., 0], -self.max_rudder_deg, self.max_rudder_deg)
-            speed = self._authorised_speed(np.clip(a[..., 1], 0.0, self.max_speed_kn))
+            rudder = np.minimum(np.maximum(a[..., 0], -self.max_rudder_deg), self.max_rudder_deg)
+            speed = self._authorised_speed(np.minimum(np.maximum(a[..., 1], 0.0), self.max_speed_kn))
             command[..., 0] = np.where(driven, rudder, command[..., 0])
             command[..., 1] = np.where(driven, speed, command[..., 1])
         scripted = self.active & ~driven
@@ -298,9 +298,9 @@ class World:
         cfg = self.cfg
         self.pos = self.state.data[..., :2] / NM  # x, y lead the state row
         self.heading = self.state.psi.copy()
-        ve, vn = ground_velocity(self.state, self.weather)
-        self.vel_kn = np.stack([ve, vn], axis=-1) / KN
-        self.sog_kn = np.hypot(ve, vn) / KN
+        vel = velocity_over_ground(self.state, self.weather)
+        self.vel_kn = vel / KN
+        self.sog_kn = np.hypot(vel[..., 0], vel[..., 1]) / KN
         self.radar, self.radar_hit, self.radar_ship = cast_radar(
             self.grid, self.chart_id, self.pos, self.heading, self.active, cfg.radar, parallel=self._threads
         )

@@ -211,7 +211,12 @@ class SegmentGrid:
 
 def chart_ids(chart_id, n_envs: int) -> np.ndarray:
     """(B,) int64 for a kernel: each env's chart in the grid; a scalar names one chart for every env."""
-    return np.ascontiguousarray(np.broadcast_to(np.asarray(chart_id, dtype=np.int64), (n_envs,)))
+    ids = np.asarray(chart_id, dtype=np.int64)
+    return (
+        ids
+        if ids.shape == (n_envs,) and ids.flags.c_contiguous
+        else np.ascontiguousarray(np.broadcast_to(ids, (n_envs,)))
+    )
 
 
 def _segment_touches_box(seg: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:

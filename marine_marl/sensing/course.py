@@ -32,7 +32,9 @@ class CourseLog:
         """Log this step's ``heading`` (B, N) and return the course (B, N), rad."""
         if self.steps == 1:
             return heading
-        self._log[self._i % self.steps] = _sin_cos(heading)
+        slot = self._log[self._i % self.steps]
+        np.sin(heading, out=slot[0])
+        np.cos(heading, out=slot[1])
         self._i += 1
         sin, cos = self._log.sum(axis=0)
         return np.arctan2(sin, cos)

@@ -84,7 +84,9 @@ def _line_tables(cfg: DomainConfig, bearings_bytes: bytes) -> tuple:
 
 def _flat_ships(speed_kn, length_m) -> tuple[np.ndarray, np.ndarray, tuple]:
     """Speeds and lengths broadcast together and flattened, and their common shape."""
-    v, length = np.broadcast_arrays(np.asarray(speed_kn, dtype=np.float64), np.asarray(length_m, dtype=np.float64))
+    v, length = np.asarray(speed_kn, dtype=np.float64), np.asarray(length_m, dtype=np.float64)
+    if v.shape != length.shape:
+        v, length = np.broadcast_arrays(v, length)
     return np.ascontiguousarray(v).reshape(-1), np.ascontiguousarray(length).reshape(-1), v.shape
 
 

@@ -14,7 +14,8 @@ API (every array is shaped (n_envs, n_ships), SI units; the same compiled kernel
   to [0, max speed]; both held over the interval, scalars broadcast. ``moving`` (bool, (n_envs, n_ships)): only these
   ships move, the others keep their state (ships out of the episode cost nothing). Same inputs give bit-identical
   outputs.
-- ``ground_velocity(state, weather)``: velocity over ground (east, north), m/s.
+- ``ground_velocity(state, weather)``: velocity over ground (east, north), m/s; ``velocity_over_ground`` the same as one
+  (n_envs, n_ships, 2) array.
 
 Model, with ν = [u, v, r] relative to the water (a uniform current then enters the kinematics only, exactly, since
 C_RB(ν)ν takes the same form in ν and in ν_r with the origin at the CG: Fossen 2021, ch. 10):
@@ -370,8 +371,10 @@ def substeps(dt: float, max_substep: float = MAX_SUBSTEP_S) -> tuple[int, float]
     return n, dt / n
 
 
-def _commands(value, shape) -> np.ndarray:
-    a = np.asarray(value, dtype=np.float64)
+def _per_ship(value, shape, dtype) -> np.ndarray:
+    """``value`` as a contiguous ``shape`` array of ``dtype``; an array that already is one passes untouched (a step of
+    a few ships is mostly such plumbing)."""
+    a = np.asarray(value, dtype=dtype)
     return a if a.shape == shape and a.flags.c_contiguous else np.ascontiguousarray(np.broadcast_to(a, shape))
 
 
@@ -397,21 +400,36 @@ def step(
     elif weather.shape != (shape[0], N_WEATHER):
         raise ValueError(f"weather shape {weather.shape}, expected ({shape[0]}, {N_WEATHER})")
     n, h = substeps(dt, max_substep)
-    moving = np.ones(shape, bool) if moving is None else np.ascontiguousarray(np.broadcast_to(moving, shape))
+    moving = np.ones(shape, bool) if moving is None else _per_ship(moving, shape, np.bool_)
     advance = _advance_parallel if parallel else _advance_serial  # the same numbers either way
-    rudder, speed = _commands(rudder_cmd, shape), _commands(speed_cmd, shape)
+    rudder, speed = _per_ship(rudder_cmd, shape, np.float64), _per_ship(speed_cmd, shape, np.float64)
     advance(state.data, params, weather, rudder, speed, moving, float(t), h, n)
+
+
+def velocity_over_ground(state: ShipState, weather: np.ndarray | None = None) -> np.ndarray:
+    """(n_envs, n_ships, 2) velocity over ground [east, north], m/s: R(ψ)ν plus the current."""
+    out = np.empty((*state.shape, 2))
+    current = weather is not None
+    _over_ground(state.data, weather if current else np.zeros((1, N_WEATHER)), current, out)
+    return out
 
 
 def ground_velocity(state: ShipState, weather: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Velocity over ground (east, north), m/s: R(ψ)ν plus the current."""
-    sp, cp = np.sin(state.psi), np.cos(state.psi)
-    ve = state.u * sp + state.v * cp
-    vn = state.u * cp - state.v * sp
-    if weather is not None:
-        ve = ve + weather[:, None, W_CUR_E]
-        vn = vn + weather[:, None, W_CUR_N]
-    return ve, vn
+    v = velocity_over_ground(state, weather)
+    return v[..., 0], v[..., 1]
+
+
+@njit(cache=True)
+def _over_ground(data, weather, current, out):
+    for e in range(data.shape[0]):
+        for i in range(data.shape[1]):
+            psi, u, v = data[e, i, S_PSI], data[e, i, S_U], data[e, i, S_V]
+            sp, cp = np.sin(psi), np.cos(psi)
+            ve, vn = u * sp + v * cp, u * cp - v * sp
+            if current:  # adding a zero would turn -0.0 into 0.0
+                ve, vn = ve + weather[e, W_CUR_E], vn + weather[e, W_CUR_N]
+            out[e, i, 0], out[e, i, 1] = ve, vn
 
 
 __all__ = [
@@ -420,6 +438,7 @@ __all__ = [
     "ShipState",
     "ground_velocity",
     "step",
+    "velocity_over_ground",
     "substeps",
     "vessel_params",
     "weather_array",
