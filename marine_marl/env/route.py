@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from marine_marl.geo.segment_index import SegmentGrid
@@ -64,14 +65,39 @@ class GoalGeometry:
     def of(
         cls, pos: np.ndarray, heading: np.ndarray, goal: np.ndarray, route: np.ndarray, route_idx: np.ndarray
     ) -> GoalGeometry:
-        dx, dy = goal[..., 0] - pos[..., 0], goal[..., 1] - pos[..., 1]
-        d_goal = d_target = d_to_go = np.hypot(dx, dy)
-        if route.shape[2] > 1:  # a waypoint stands in for the goal until it is passed
-            target = target_of(route, route_idx)
-            dx, dy = target[..., 0] - pos[..., 0], target[..., 1] - pos[..., 1]
-            d_target = np.hypot(dx, dy)
-            legs = np.hypot(*np.moveaxis(np.diff(route, axis=2), -1, 0))  # (B, N, K - 1)
-            beyond = np.cumsum(legs[..., ::-1], axis=-1)[..., ::-1]  # route length from point j to the goal
-            beyond = np.concatenate([beyond, np.zeros_like(beyond[..., :1])], axis=-1)
-            d_to_go = d_target + np.take_along_axis(beyond, route_idx[..., None], -1)[..., 0]
-        return cls(d_goal, d_target, d_to_go, wrap_pi(np.arctan2(dx, dy) - heading))
+        out = np.empty((4, *heading.shape))
+        _goal_kernel(
+            np.ascontiguousarray(pos, np.float64),
+            np.ascontiguousarray(heading, np.float64),
+            np.ascontiguousarray(goal, np.float64),
+            np.ascontiguousarray(route, np.float64),
+            np.ascontiguousarray(route_idx, np.int64),
+            out,
+        )
+        return cls(*out)
+
+
+@numba.njit(cache=True)
+def _goal_kernel(pos, heading, goal, route, route_idx, out):
+    """out[0..3] = d_goal, d_target, d_to_go, heading_error; without waypoints (K = 1) the route point is the goal."""
+    K = route.shape[2]
+    for b in range(pos.shape[0]):
+        for i in range(pos.shape[1]):
+            px, py = pos[b, i, 0], pos[b, i, 1]
+            dx, dy = goal[b, i, 0] - px, goal[b, i, 1] - py
+            d_goal = d_target = d_to_go = np.hypot(dx, dy)
+            if K > 1:  # a waypoint stands in for the goal until it is passed
+                k = route_idx[b, i]
+                dx, dy = route[b, i, k, 0] - px, route[b, i, k, 1] - py
+                d_target = np.hypot(dx, dy)
+                beyond = 0.0  # the route's length from point k to the goal, summed from the goal back
+                for j in range(K - 2, k - 1, -1):
+                    beyond += np.hypot(
+                        route[b, i, j + 1, 0] - route[b, i, j, 0], route[b, i, j + 1, 1] - route[b, i, j, 1]
+                    )
+                d_to_go = d_target + beyond
+            out[0, b, i], out[1, b, i], out[2, b, i] = d_goal, d_target, d_to_go
+            out[3, b, i] = _wrap_pi(np.arctan2(dx, dy) - heading[b, i])
+
+
+_wrap_pi = numba.njit(cache=True)(wrap_pi)

@@ -4,6 +4,7 @@ judged by it (Rules 13-15). docs/model.md, "Judged by the course"."""
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 
@@ -32,9 +33,22 @@ class CourseLog:
         """Log this step's ``heading`` (B, N) and return the course (B, N), rad."""
         if self.steps == 1:
             return heading
-        slot = self._log[self._i % self.steps]
-        np.sin(heading, out=slot[0])
-        np.cos(heading, out=slot[1])
+        out = np.empty(self._log.shape[2:])
+        _log_and_mean(self._log, self._i % self.steps, np.ascontiguousarray(heading, np.float64), out)
         self._i += 1
-        sin, cos = self._log.sum(axis=0)
-        return np.arctan2(sin, cos)
+        return out
+
+
+@numba.njit(cache=True)
+def _log_and_mean(log, slot, heading, out):
+    """Write ``heading``'s sines and cosines into ``log[slot]``; ``out`` the circular mean over the log, its terms
+    summed in slot order."""
+    steps, B, N = log.shape[0], log.shape[2], log.shape[3]
+    for b in range(B):
+        for i in range(N):
+            log[slot, 0, b, i], log[slot, 1, b, i] = np.sin(heading[b, i]), np.cos(heading[b, i])
+            sin, cos = log[0, 0, b, i], log[0, 1, b, i]
+            for k in range(1, steps):
+                sin += log[k, 0, b, i]
+                cos += log[k, 1, b, i]
+            out[b, i] = np.arctan2(sin, cos)
