@@ -5,6 +5,7 @@ outside the action area"."""
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from marine_marl.controllers.autopilot import Autopilot
@@ -25,13 +26,38 @@ def authorised_speed(
     ``encounter_speed_max`` "free", no more than ``free_speed_kn`` unless a TS is in its domain."""
     if cfg.free_speed_kn is None:
         return speed
-    if cfg.encounter_speed_max == "free":
-        speed = np.where(report.in_danger, speed, np.minimum(speed, cfg.free_speed_kn))
-    crowded = report.n_in_action_area > 0
-    if cfg.speed_authority == "duty":
-        duty = DUTY_TO_ACT[encounter].any(axis=-1) | report.in_danger
-        speed = np.where(crowded & ~duty, held_kn, speed)
-    return np.where(crowded, speed, cfg.free_speed_kn)
+    out = np.empty(np.shape(speed))
+    _authorise(
+        np.ascontiguousarray(speed, np.float64),
+        np.ascontiguousarray(held_kn, np.float64),
+        report.in_danger,
+        report.n_in_action_area,
+        np.ascontiguousarray(encounter),
+        DUTY_TO_ACT,
+        float(cfg.free_speed_kn),
+        cfg.encounter_speed_max == "free",
+        cfg.speed_authority == "duty",
+        out,
+    )
+    return out
+
+
+@numba.njit(cache=True)
+def _authorise(speed, held_kn, in_danger, n_in_action_area, encounter, duty_to_act, free_kn, cap_free, duty, out):
+    for b in range(speed.shape[0]):
+        for i in range(speed.shape[1]):
+            v = speed[b, i]
+            if cap_free and not in_danger[b, i]:
+                v = min(v, free_kn)
+            if n_in_action_area[b, i] == 0:
+                v = free_kn
+            elif duty and not in_danger[b, i]:
+                stands_on = True  # no TS in the action area sets a duty to act
+                for j in range(encounter.shape[2]):
+                    stands_on &= not duty_to_act[encounter[b, i, j]]
+                if stands_on:
+                    v = held_kn[b, i]
+            out[b, i] = v
 
 
 class TransitAutopilot:

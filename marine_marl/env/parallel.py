@@ -166,8 +166,8 @@ class MarineParallelEnv(ParallelEnv):
         idx = self._index
         if self.infos == "numeric":
             keys = ("outcome", "in_action_area", "immediate_danger", *(f"reward_{k}" for k in REWARD_TERMS))
-            cols = (outcome, n_area, [int(d) for d in danger], *terms)
-            return {ag: dict(zip(keys, (c[idx[ag]] for c in cols))) for ag in agents}
+            rows = list(zip(outcome, n_area, [int(d) for d in danger], *terms))  # per ship, in ``keys`` order
+            return {ag: dict(zip(keys, rows[idx[ag]])) for ag in agents}
         enc, comp, in_area = (
             w.enc_state.encounter[0].tolist(),
             rep.compliance[0].tolist(),

@@ -54,6 +54,9 @@ from marine_marl.vessel.disturbances import (
 from marine_marl.vessel.forces import wave_force, wind_force
 from marine_marl.vessel.vessel_type import VesselType
 
+# LLVM may fuse and reorder floating-point operations (about 10 % faster, measured by ``marine-marl bench --only
+# dynamics``); without nnan / ninf, a non-finite value stays visible. Still bit-identical run to run.
+FAST = {"contract", "reassoc", "nsz", "arcp"}
 MAX_SUBSTEP_S = 0.25  # RK4 sits at its stability limit at 0.5 s (docs/model.md, "Integration")
 
 # State layout: the ODE part first, then the rudder, which the servo moves exactly (piecewise linear in time).
@@ -205,19 +208,19 @@ def _param_row(vt: VesselType) -> np.ndarray:
 _wrap_pi = njit(cache=True)(wrap_pi)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _thrust_limit(static, power, au):
     # min(static, power/|u|), written so that u = 0 needs no division
     return power / au if au * static > power else static
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _servo(delta, cmd, max_move):
     # rate-limited steering gear: moves toward the command at the rate limit, then holds
     return delta + min(max(cmd - delta, -max_move), max_move)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _rhs(s, sd, cd, u_cmd, t, q, w, wave_acc, wave_drift, out):
     """ṡ for the ODE part s = [x, y, ψ, u, v, r, speed_int] at rudder angle δ (sd, cd = sin δ, cos δ), time t."""
     px, py, psi, u, v, r, z = s[0], s[1], s[2], s[3], s[4], s[5], s[6]
@@ -296,20 +299,20 @@ def _rhs(s, sd, cd, u_cmd, t, q, w, wave_acc, wave_drift, out):
     out[5] = fz / m33
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _advance_serial(state, params, weather, rudder_cmd, speed_cmd, moving, t0, h, n_sub):
     for e in range(state.shape[0]):
         _advance_env(e, state, params, weather, rudder_cmd, speed_cmd, moving, t0, h, n_sub)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FAST)
 def _advance_parallel(state, params, weather, rudder_cmd, speed_cmd, moving, t0, h, n_sub):
     # environments are independent, so threads change nothing in the result
     for e in numba.prange(state.shape[0]):
         _advance_env(e, state, params, weather, rudder_cmd, speed_cmd, moving, t0, h, n_sub)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _advance_env(e, state, params, weather, rudder_cmd, speed_cmd, moving, t0, h, n_sub):
     """Every moving ship of environment ``e`` through n_sub RK4 substeps of h seconds from t0."""
     s = np.empty(N_ODE)
@@ -420,7 +423,7 @@ def ground_velocity(state: ShipState, weather: np.ndarray | None = None) -> tupl
     return v[..., 0], v[..., 1]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _over_ground(data, weather, current, out):
     for e in range(data.shape[0]):
         for i in range(data.shape[1]):
