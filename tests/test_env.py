@@ -8,6 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import api_test, parallel_api_test
 from pettingzoo.utils.conversions import parallel_to_aec
+from scenario_text import own_ship_and_crossing_ts
 
 import marine_marl
 from marine_marl.env import MarineGymEnv, MarineParallelEnv, Outcome, World
@@ -138,26 +139,13 @@ def test_free_speed_outside_the_action_area():
     assert env.world.command[0, 0, 1] == 14.0
 
 
-def _own_ship_and_crossing_ts(os_heading, ts_start, ts_heading):
-    """An external own ship at the origin at 14 kn on ``os_heading`` (deg) with her goal 5 nm ahead, and a constant
-    TS at 10 kn crossing from ``ts_start`` (nm) on ``ts_heading``."""
-    goal = 5.0 * np.array([np.sin(np.radians(os_heading)), np.cos(np.radians(os_heading))])
-    ts_goal = np.array(ts_start) + 4.0 * np.array([np.sin(np.radians(ts_heading)), np.cos(np.radians(ts_heading))])
-    return load_scenario_text(
-        f"name: x\nopen_water_half_width_nm: 6\nships:\n  - {{id: os, role: own, start: [0, 0], goal: {goal.tolist()}, "
-        f"heading_deg: {os_heading}, speed_kn: 14, controller: external}}\n  - {{id: ts, role: target, start: "
-        f"{list(ts_start)}, goal: {ts_goal.tolist()}, heading_deg: {ts_heading}, speed_kn: 10, "
-        "controller: constant}\n"
-    )
-
-
 @pytest.mark.parametrize(
     "ts_heading, want_closing, want_across", [(180.0, 24.0, 0.0), (270.0, 14.0, -10.0), (90.0, 14.0, 10.0)]
 )
 def test_radar_contacts_give_the_ts_velocity_along_and_across_its_line(ts_heading, want_closing, want_across):
     # OS north at 14 kn, a 10 kn TS 2 nm dead ahead: head-on it closes at 24 kn; crossing it closes at the OS's
     # 14 kn and moves across the bow at 10 kn, to port (counter-clockwise, -) heading west, to starboard heading east
-    sc = _own_ship_and_crossing_ts(0.0, (0.0, 2.0), ts_heading)
+    sc = own_ship_and_crossing_ts(0.0, (0.0, 2.0), ts_heading)
     env = marine_marl.parallel_env(sc, contacts=True)
     obs = env.reset(seed=0)[0]["os"]
     n = env.world.n_lines
@@ -186,7 +174,7 @@ def test_radar_contacts_give_the_ts_velocity_along_and_across_its_line(ts_headin
 def test_speed_authority_in_the_action_area(ts_side, authority, ceiling, want):
     # "duty": a stand-on ship keeps her speed (Rule 17); one that must give way gets the speed she asks, up to the
     # free speed with the "free" ceiling
-    sc = _own_ship_and_crossing_ts(0.0, (2.0 * ts_side, 2.2), 90.0 if ts_side < 0 else 270.0)
+    sc = own_ship_and_crossing_ts(0.0, (2.0 * ts_side, 2.2), 90.0 if ts_side < 0 else 270.0)
     env = marine_marl.parallel_env(sc, speed_authority=authority, encounter_speed_max=ceiling)
     env.reset(seed=0)
     while env.world.report.n_in_action_area[0, 0] == 0:
@@ -205,7 +193,7 @@ def test_speed_authority_in_the_action_area(ts_side, authority, ceiling, want):
 def test_above_the_free_speed_only_in_immediate_danger():
     # the "free" ceiling: a TS closing head-on from 1 nm enters the action area at once and the domain later; the
     # own ship asking 20 kn gets 14 kn until then, 20 kn inside
-    env = marine_marl.parallel_env(_own_ship_and_crossing_ts(0.0, (0.0, 1.0), 180.0), encounter_speed_max="free")
+    env = marine_marl.parallel_env(own_ship_and_crossing_ts(0.0, (0.0, 1.0), 180.0), encounter_speed_max="free")
     env.reset(seed=0)
     got = {False: set(), True: set()}
     for _ in range(40):
@@ -224,7 +212,7 @@ def test_a_ship_yawing_about_her_course_keeps_it(window_s):
     # Rule 17 judges the course: with the 20 s mean heading a stand-on ship swinging ±14° about 180° (across the
     # ±180° cut) every step keeps her course; judged by the heading itself she breaks it every other step.
     env = marine_marl.parallel_env(
-        _own_ship_and_crossing_ts(180.0, (2.0, -2.2), 270.0), encounter={"course_window_s": window_s}
+        own_ship_and_crossing_ts(180.0, (2.0, -2.2), 270.0), encounter={"course_window_s": window_s}
     )
     env.reset(seed=0)
     judged, heading = [], []

@@ -82,6 +82,10 @@ class TransitAutopilot:
         self, heading: np.ndarray, heading_error: np.ndarray, sog_kn: np.ndarray, max_rudder_deg: np.ndarray, dt_s
     ) -> np.ndarray:
         """(B, N) deg: the autopilot's rudder toward the point each ship steers for."""
+        return self.autopilot.rudder_deg(heading, heading + heading_error, sog_kn, max_rudder_deg, dt_s)
+
+    @property
+    def autopilot(self) -> Autopilot:
         if self._autopilot is None:
             self._autopilot = Autopilot(self.vessels)
-        return self._autopilot.rudder_deg(heading, heading + heading_error, sog_kn, max_rudder_deg, dt_s)
+        return self._autopilot

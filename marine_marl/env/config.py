@@ -11,6 +11,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from marine_marl.env.course_authority import CourseAuthorityConfig
 from marine_marl.errors import InputError, read_yaml_mapping
 from marine_marl.rewards.terms import RewardConfig
 from marine_marl.sensing.action_area import ActionAreaConfig
@@ -53,6 +54,11 @@ class EnvConfig(BaseModel):
         description="The most a speed action gets while a TS is in the action area: vessel, the vessel's maximum "
         "(§3.3.2 read alone); free, free_speed_kn, the vessel's maximum only while a TS is inside the ship's domain "
         "(immediate danger, Rules 2 and 8): the speed authority prevents collisions, it does not make up time.",
+    )
+    course_authority: CourseAuthorityConfig = Field(
+        default_factory=CourseAuthorityConfig,
+        description="How far the rudder action of a caller-driven or learned ship applies in an encounter, held as "
+        'the COLREGs judge holds it (docs/model.md, "Steering in an encounter"); off by default.',
     )
     transit_autopilot: bool = Field(
         True,

@@ -23,6 +23,7 @@ from marine_marl.env import events, route
 from marine_marl.env.checks import check_seed, step_inputs
 from marine_marl.env.commands import TransitAutopilot, authorised_speed
 from marine_marl.env.config import EnvConfig
+from marine_marl.env.course_authority import CourseAuthority
 from marine_marl.env.events import Outcome
 from marine_marl.env.hooks import WorldHooks
 from marine_marl.env.observation import Observer
@@ -130,6 +131,7 @@ class World:
         self.pass_through_ts = self.real & ~self.is_own & ~self.external & ~self.learned & pass_through[:, None]
         self._any_pass_through = bool(self.pass_through_ts.any())
         self.transit = TransitAutopilot(self.vessels, self.grid, self.chart_id, cfg.route_sight_clearance_nm)
+        self.authority = CourseAuthority(cfg.course_authority, B, N) if cfg.course_authority.enabled else None
 
         self._threads = B >= cfg.threads_min_envs
         self._not_self = ~np.eye(N, dtype=bool)
@@ -197,6 +199,8 @@ class World:
         self.enc_state.reset(envs)
         self.course_log.reset(envs, heading)
         self.collided[envs] = False
+        if self.authority is not None:
+            self.authority.reset(envs)
         for controller, _ in self.controllers:
             controller.reset((self.n_envs, self.n_ships), envs)
 
@@ -286,6 +290,9 @@ class World:
                         self.heading, self.heading_error, self.sog_kn, self.max_rudder_deg, self.dt_s
                     )
                     command[..., 0] = np.where(on_autopilot, rudder, command[..., 0])
+        if self.authority is not None:  # after the transit autopilot: its route turns are bound too
+            ships = self.active & (driven | (scripted & self.learned))
+            command[..., 0] = self.authority.rudder_deg(command[..., 0], ships, self, self.transit.autopilot)
         self.command = np.where(self.active[..., None], command, self.command)
         self.on_autopilot = on_autopilot
 
@@ -293,8 +300,8 @@ class World:
         return authorised_speed(speed, self.command[..., 1], self.report, self.enc_state.encounter, self.cfg)
 
     def _sense(self) -> None:
-        """What every ship senses after the dynamics: position, velocity, radar, domain, land, encounters, and the
-        route point it steers for."""
+        """What every ship senses after the dynamics: position, velocity, radar, domain, land, encounters (the env's,
+        and the course authority's), and the route point it steers for."""
         cfg = self.cfg
         self.pos = self.state.data[..., :2] / NM  # x, y lead the state row
         self.heading = self.state.psi.copy()
@@ -334,6 +341,9 @@ class World:
                 cfg.route_sight_clearance_nm,
             )
         self._goal_geometry()
+        if self.authority is not None:
+            enc = cfg.encounter
+            self.authority.update(self, np.radians(enc.head_on_bearing_deg), np.radians(90.0 + enc.abaft_beam_deg))
 
     def _events(self, was_active: np.ndarray, restarted: np.ndarray, driven: np.ndarray) -> StepResult:
         """Endings (collision, grounding, goal, step cap), the rewards (Eq. 18-23), the observations, and what the
