@@ -216,6 +216,26 @@ def test_head_on_alteration_keeps_the_encounter_and_complies():
     assert rep.compliance[0, 0, 1] == Compliance.NOT_APPLICABLE
 
 
+@pytest.mark.parametrize(
+    "classify_at, want", [("action_area", Encounter.CROSSING_GIVE_WAY), ("risk", Encounter.HEAD_ON)]
+)
+def test_with_classify_at_risk_the_type_is_the_onset_geometry_not_the_approach(classify_at, want):
+    # a TS 7 nm dead ahead on the reciprocal course, risk 17.5 min out: head-on. The observer then yaws 12° to port
+    # and enters the TS's action area with it 23° on her starboard bow.
+    cfg = EncounterConfig(classify_at=classify_at)
+    state = EncounterState.zeros(1, 2)
+    rep, _ = assess((0, 0, 0, 14), (0.0, 7.0, 180.0, 10.0), state=state, cfg=cfg)
+    assert not rep.in_action_area[0, 0, 1]
+    assert state.onset[0, 0, 1] == (Encounter.HEAD_ON if classify_at == "risk" else Encounter.NONE)
+    rep, _ = assess((-0.3, 4.0, -12, 14), (0.0, 5.5, 180.0, 10.0), state=state, cfg=cfg)
+    assert rep.in_action_area[0, 0, 1]
+    assert rep.situation[0, 0, 1] == Encounter.CROSSING_GIVE_WAY  # the geometry at the entry, read afresh
+    assert state.encounter[0, 0, 1] == want
+    # past and clear: the onset is forgotten
+    assess((0, 0, 0, 14), (0.5, -2.5, 180.0, 10.0), state=state, cfg=cfg)
+    assert state.onset[0, 0, 1] == Encounter.NONE
+
+
 def test_give_way_must_not_pass_ahead():
     state = EncounterState.zeros(1, 2)
     ts = (1.0, 0.7, 270.0, 5.0)

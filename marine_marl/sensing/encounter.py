@@ -20,7 +20,10 @@ ship yawing to and fro about a steady course is judged by that course, as Rule 1
 
 Encounter: the situation is judged when the TS enters the action area (§2.4) and then held, with the observer's heading
 and speed at that moment, until the TS leaves the action area or the pair stops closing. Holding it matters: a give-way
-alteration to starboard moves a head-on TS onto the port bow, which read afresh would be a stand-on crossing.
+alteration to starboard moves a head-on TS onto the port bow, which read afresh would be a stand-on crossing. With
+``classify_at: risk`` the type is instead the geometry's when risk of collision first arose (a predicted CPA under
+``safe_cpa_nm`` at most ``risk_tcpa_s`` ahead, often before the action area), held until the pair is past and clear
+(opening and ``clear_range_nm`` apart): a ship that yaws on approach no longer turns a head-on meeting into a crossing.
 
 Compliance, per pair and step, while the TS is in the action area: IMMEDIATE_DANGER when it is inside the observer's
 domain (Rule 2/8 departure: not judged); else COMPLIANT when the predicted CPA is at least ``safe_cpa_nm`` (no risk of
@@ -110,6 +113,19 @@ class EncounterConfig(BaseModel):
         "rule: her present one, or the one she held when the encounter began ('held': a departure from the rule that "
         'opens the CPA is not paid as compliance; docs/model.md, "No risk, no duty").',
     )
+    classify_at: Literal["action_area", "risk"] = Field(
+        "action_area",
+        description="When a pair's encounter type is fixed: action_area, by the geometry as the TS enters the action "
+        "area (§2.2); risk, by the geometry when risk of collision first arose (a predicted CPA under safe_cpa_nm at "
+        "most risk_tcpa_s ahead), held until the pair is past and clear, as the COLREGs judge fixes it (docs/model.md, "
+        '"Typed at the onset of risk").',
+    )
+    risk_tcpa_s: float = Field(
+        1200.0, gt=0.0, description="With classify_at risk: risk of collision looks this far ahead, s (the judge's)."
+    )
+    clear_range_nm: float = Field(
+        2.0, gt=0.0, description="With classify_at risk: past and clear, opening and this far apart, nm (the judge's)."
+    )
     course_window_s: float = Field(
         20.0,
         ge=0.0,
@@ -129,15 +145,17 @@ class EncounterState:
     encounter: np.ndarray  # int8 Encounter held since the TS entered the action area
     start_heading: np.ndarray  # float64 observer heading when it began, compass rad
     start_speed: np.ndarray  # float64 observer speed when it began, kn
+    onset: np.ndarray  # int8 Encounter of the geometry when the pair's risk arose (classify_at risk), NONE without
 
     @classmethod
     def zeros(cls, n_envs: int, n_ships: int) -> EncounterState:
         shape = (n_envs, n_ships, n_ships)
-        return cls(np.zeros(shape, np.int8), np.zeros(shape), np.zeros(shape))
+        return cls(np.zeros(shape, np.int8), np.zeros(shape), np.zeros(shape), np.zeros(shape, np.int8))
 
     def reset(self, envs) -> None:
         """Forget the encounters of the envs selected by ``envs`` (a (B,) bool mask or indices)."""
         self.encounter[envs] = Encounter.NONE
+        self.onset[envs] = Encounter.NONE
 
 
 @dataclass(eq=False)
@@ -223,6 +241,10 @@ def assess_encounters(
         cfg.still_speed_kn,
         action_area.d_f_nm,
         action_area.nm_per_kn,
+        cfg.classify_at == "risk",
+        cfg.risk_tcpa_s / 3600.0,
+        cfg.clear_range_nm,
+        state.onset,
         state.encounter,
         state.start_heading,
         state.start_speed,
@@ -323,6 +345,10 @@ def _encounter_kernel(
     still_kn,
     d_f,
     nm_per_kn,
+    at_risk,
+    risk_h,
+    clear_nm,
+    st_onset,
     st_enc,
     st_heading,
     st_speed,
@@ -378,6 +404,11 @@ def _encounter_kernel(
                 danger[b, i, j] = close
                 geo = classify_situation(beta_ts, beta_os, t_h > 0.0, head_on, abaft)
                 situation[b, i, j] = geo
+                if at_risk:  # the type of the risk's onset, held until past and clear or a ship's end
+                    if not both or (t_h <= 0.0 and d >= clear_nm):
+                        st_onset[b, i, j] = Encounter.NONE
+                    elif st_onset[b, i, j] == Encounter.NONE and 0.0 < t_h <= risk_h and dcpa[b, i, j] < safe_cpa:
+                        st_onset[b, i, j] = geo
                 # The CPA that frees her, and its time: of the present motion, or of the held one (risk_motion).
                 d_risk, t_risk = dcpa[b, i, j], t_h
                 if held_risk and st_enc[b, i, j] != Encounter.NONE:
@@ -387,6 +418,8 @@ def _encounter_kernel(
                     st_enc[b, i, j] = Encounter.NONE
                 elif st_enc[b, i, j] == Encounter.NONE and geo != Encounter.NONE:
                     st_enc[b, i, j] = geo
+                    if at_risk and st_onset[b, i, j] != Encounter.NONE:
+                        st_enc[b, i, j] = st_onset[b, i, j]
                     st_heading[b, i, j] = heading[b, i]
                     st_speed[b, i, j] = speed_i
                 if not inside:
