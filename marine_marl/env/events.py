@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 
 from marine_marl.sensing.encounter import Encounter
@@ -22,6 +23,32 @@ class Outcome:
 
     RUNNING, GOAL, COLLISION, GROUNDING, TIMEOUT = 0, 1, 2, 3, 4
     NAMES = ("running", "goal", "collision", "grounding", "timeout")
+
+
+def endings(w: World, was_active: np.ndarray, driven: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(B, N) each: the range to the nearest live other ship (nm; scripted TSs that pass through each other do not
+    count for each other, ``Scenario.ts_pass_through``), and who collided, ran aground and reached the goal this
+    step, in that order of precedence."""
+    ghost = w.pass_through_ts & ~driven  # a caller-driven ship is not on a fixed track
+    return _endings(w.active, was_active, ghost, w.report.range_nm, w.land_nm, w.d_goal, w.d_collision_nm, w.d_goal_nm)
+
+
+@numba.njit(cache=True)
+def _endings(active, was_active, ghost, range_nm, land_nm, d_goal, d_col, d_goal_nm):
+    B, N = active.shape
+    ship_nm = np.empty((B, N))
+    hit, grounded, reached = np.empty((B, N), np.bool_), np.empty((B, N), np.bool_), np.empty((B, N), np.bool_)
+    for b in range(B):
+        for i in range(N):
+            nearest = np.inf
+            for j in range(N):
+                if j != i and active[b, j] and not (ghost[b, i] and ghost[b, j]):
+                    nearest = min(nearest, range_nm[b, i, j])
+            ship_nm[b, i] = nearest
+            hit[b, i] = was_active[b, i] and nearest <= d_col
+            grounded[b, i] = was_active[b, i] and land_nm[b, i] <= d_col and not hit[b, i]
+            reached[b, i] = was_active[b, i] and d_goal[b, i] <= d_goal_nm and not (hit[b, i] or grounded[b, i])
+    return ship_nm, hit, grounded, reached
 
 
 def new_goals(w: World, reached: np.ndarray) -> None:

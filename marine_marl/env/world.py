@@ -129,12 +129,10 @@ class World:
         # scripted TSs that pass through each other (Scenario.ts_pass_through): fixed tracks, as the paper's TSs
         pass_through = np.array([sc.ts_pass_through for sc in self.scenarios])
         self.pass_through_ts = self.real & ~self.is_own & ~self.external & ~self.learned & pass_through[:, None]
-        self._any_pass_through = bool(self.pass_through_ts.any())
         self.transit = TransitAutopilot(self.vessels, self.grid, self.chart_id, cfg.route_sight_clearance_nm)
         self.authority = CourseAuthority(cfg.course_authority, B, N) if cfg.course_authority.enabled else None
 
         self._threads = B >= cfg.threads_min_envs
-        self._not_self = ~np.eye(N, dtype=bool)
         self._course_steps = max(1, round(cfg.encounter.course_window_s / self.dt_s))
         self._seed = 0
         self.state = None  # set by reset
@@ -349,14 +347,7 @@ class World:
         """Endings (collision, grounding, goal, step cap), the rewards (Eq. 18-23), the observations, and what the
         hooks make of arrivals and traffic."""
         d_col = self.d_collision_nm
-        others = self.active[:, None, :] & self._not_self
-        if self._any_pass_through:
-            ghost = self.pass_through_ts & ~driven  # a caller-driven ship is not on a fixed track
-            others = others & ~(ghost[:, :, None] & ghost[:, None, :])
-        ship_nm = np.where(others, self.report.range_nm, np.inf).min(axis=-1)
-        hit_ship = was_active & (ship_nm <= d_col)
-        grounded = was_active & (self.land_nm <= d_col) & ~hit_ship
-        reached = was_active & (self.d_goal <= self.d_goal_nm) & ~hit_ship & ~grounded
+        ship_nm, hit_ship, grounded, reached = events.endings(self, was_active, driven)
         rewards = compute_rewards(
             np.minimum(ship_nm, self.land_nm),
             self.land_nm,
