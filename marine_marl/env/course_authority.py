@@ -107,9 +107,10 @@ class CourseAuthority:
         keep_side = bound & side.any(-1) & ~hold
         if not (keep_side.any() or hold.any()):
             return rudder
-        to_starboard = np.where(side, wrap_pi(self.onset_heading - w.heading[..., None]), -np.inf).max(-1)
+        # keeping to starboard: of her binding onset headings the one farthest to starboard; holding: the entry's
+        to_starboard = np.where(side, wrap_pi(self.onset_heading - w.heading[..., None]), -np.pi).max(-1)
         held = np.take_along_axis(self.entry_heading, stand.argmax(-1)[..., None], -1)[..., 0]
-        wanted = np.where(keep_side, w.heading + np.where(keep_side, to_starboard, 0.0), np.nan_to_num(held))
+        wanted = np.where(keep_side, w.heading + to_starboard, np.nan_to_num(held))
         steered = autopilot.rudder_deg(w.heading, wanted, w.sog_kn, w.max_rudder_deg, w.dt_s)
         # keeping to starboard: no more port rudder than would bring her back halfway to that heading in one step
         return np.where(keep_side, np.maximum(rudder, steered), np.where(hold, steered, rudder))
