@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from marine_marl.sensing.encounter import Encounter, classify_situation
+from marine_marl.sensing.encounter import Encounter, EncounterConfig, classify_situation
 from marine_marl.sensing.radar import RadarHit
 from marine_marl.units import wrap_pi
 
@@ -60,8 +60,13 @@ class CourseAuthority:
     """Per pair [b, i, j] (j as seen from i): the encounter type, i's heading when the risk arose and when j entered
     her action area, and the time to the CPA at the onset."""
 
-    def __init__(self, cfg: CourseAuthorityConfig, B: int, N: int):
+    def __init__(self, cfg: CourseAuthorityConfig, encounter: EncounterConfig, B: int, N: int):
         self.cfg = cfg
+        # the env's sectors of a head-on meeting and of overtaking, rad, as ``classify_situation`` takes them
+        self.head_on, self.abaft = (
+            np.radians(encounter.head_on_bearing_deg),
+            np.radians(90.0 + encounter.abaft_beam_deg),
+        )
         self.kind = np.zeros((B, N, N), np.int8)
         self.onset_heading = np.zeros((B, N, N))
         self.entry_heading = np.full((B, N, N), np.nan)  # NaN until j enters i's action area
@@ -71,7 +76,7 @@ class CourseAuthority:
         self.kind[envs] = Encounter.NONE
         self.entry_heading[envs] = np.nan
 
-    def update(self, w: World, head_on: float, abaft: float) -> None:
+    def update(self, w: World) -> None:
         """Open, fix and close the pairs' encounters from the present state (after the last step)."""
         cfg, rep = self.cfg, w.report
         both = w.active[:, :, None] & w.active[:, None, :]
@@ -85,7 +90,9 @@ class CourseAuthority:
             r = w.pos[b, j] - w.pos[b, i]
             bearing = np.arctan2(r[:, 0], r[:, 1])
             beta_ts, beta_os = wrap_pi(bearing - w.heading[b, i]), wrap_pi(bearing + np.pi - w.heading[b, j])
-            self.kind[b, i, j] = [classify_situation(x, y, True, head_on, abaft) for x, y in zip(beta_ts, beta_os)]
+            self.kind[b, i, j] = [
+                classify_situation(x, y, True, self.head_on, self.abaft) for x, y in zip(beta_ts, beta_os)
+            ]
             self.onset_heading[b, i, j] = w.heading[b, i]
             self.onset_tcpa_s[b, i, j] = rep.tcpa_s[b, i, j]
         entry = (self.kind != Encounter.NONE) & rep.in_action_area & np.isnan(self.entry_heading)

@@ -130,7 +130,9 @@ class World:
         pass_through = np.array([sc.ts_pass_through for sc in self.scenarios])
         self.pass_through_ts = self.real & ~self.is_own & ~self.external & ~self.learned & pass_through[:, None]
         self.transit = TransitAutopilot(self.vessels, self.grid, self.chart_id, cfg.route_sight_clearance_nm)
-        self.authority = CourseAuthority(cfg.course_authority, B, N) if cfg.course_authority.enabled else None
+        self.authority = (
+            CourseAuthority(cfg.course_authority, cfg.encounter, B, N) if cfg.course_authority.enabled else None
+        )
 
         self._threads = B >= cfg.threads_min_envs
         self._course_steps = max(1, round(cfg.encounter.course_window_s / self.dt_s))
@@ -340,8 +342,7 @@ class World:
             )
         self._goal_geometry()
         if self.authority is not None:
-            enc = cfg.encounter
-            self.authority.update(self, np.radians(enc.head_on_bearing_deg), np.radians(90.0 + enc.abaft_beam_deg))
+            self.authority.update(self)
 
     def _events(self, was_active: np.ndarray, restarted: np.ndarray, driven: np.ndarray) -> StepResult:
         """Endings (collision, grounding, goal, step cap), the rewards (Eq. 18-23), the observations, and what the

@@ -54,8 +54,8 @@ from marine_marl.vessel.disturbances import (
 from marine_marl.vessel.forces import wave_force, wind_force
 from marine_marl.vessel.vessel_type import VesselType
 
-# LLVM may fuse and reorder floating-point operations (about 10 % faster, measured by ``marine-marl bench --only
-# dynamics``); without nnan / ninf, a non-finite value stays visible. Still bit-identical run to run.
+# LLVM may fuse and reorder floating-point operations: the kernel 1.08x faster (docs/experiments.md, "Throughput of the
+# env and of training"); without nnan / ninf, a non-finite value stays visible. Still bit-identical run to run.
 FAST = {"contract", "reassoc", "nsz", "arcp"}
 MAX_SUBSTEP_S = 0.25  # RK4 sits at its stability limit at 0.5 s (docs/model.md, "Integration")
 
@@ -430,7 +430,7 @@ def _over_ground(data, weather, current, out):
             psi, u, v = data[e, i, S_PSI], data[e, i, S_U], data[e, i, S_V]
             sp, cp = np.sin(psi), np.cos(psi)
             ve, vn = u * sp + v * cp, u * cp - v * sp
-            if current:  # adding a zero would turn -0.0 into 0.0
+            if current:  # without weather there is nothing to add
                 ve, vn = ve + weather[e, W_CUR_E], vn + weather[e, W_CUR_N]
             out[e, i, 0], out[e, i, 1] = ve, vn
 
@@ -441,8 +441,8 @@ __all__ = [
     "ShipState",
     "ground_velocity",
     "step",
-    "velocity_over_ground",
     "substeps",
+    "velocity_over_ground",
     "vessel_params",
     "weather_array",
 ]
