@@ -54,7 +54,7 @@ from marine_marl.vessel.disturbances import (
 from marine_marl.vessel.forces import wave_force, wind_force
 from marine_marl.vessel.vessel_type import VesselType
 
-# LLVM may fuse and reorder floating-point operations: the kernel 1.08x faster (docs/experiments.md, "Throughput of the
+# LLVM may fuse and reorder floating-point operations: the step 1.07x faster (docs/experiments.md, "Throughput of the
 # env and of training"); without nnan / ninf, a non-finite value stays visible. Still bit-identical run to run.
 FAST = {"contract", "reassoc", "nsz", "arcp"}
 MAX_SUBSTEP_S = 0.25  # RK4 sits at its stability limit at 0.5 s (docs/model.md, "Integration")
