@@ -11,7 +11,7 @@ from pydantic import ValidationError
 from marine_marl.errors import InputError
 from marine_marl.layout import Layout, radar_dims
 from marine_marl.learning.checkpoint import Policy
-from marine_marl.learning.ppo import PPO, ObsNorm, PPOConfig, RewardScaler, action_bound, gae
+from marine_marl.learning.ppo import PPO, ObsNorm, PPOConfig, RewardScaler, action_bound, gae, gaussian_logprob
 from marine_marl.learning.vec_env import PointGoalVecEnv, unit_to_box
 
 
@@ -225,6 +225,56 @@ def test_a_mean_that_left_the_action_box_is_brought_back(bound_coef):
         assert mean.max() < 1.3
     else:
         assert mean.min() > 2.5
+
+
+class _SteeredPointGoal(PointGoalVecEnv):
+    """The toy whose env applies its own first component, ``given`` in the box, on every other step: an
+    override such as the transit autopilot's rudder."""
+
+    given = 1.0
+
+    def step(self, actions):
+        self.k = getattr(self, "k", 0) + 1
+        overridden = self.k % 2 == 0
+        actions = np.array(actions, np.float64)
+        if overridden:
+            actions[:, 0] = self.given
+        out = super().step(actions)
+        out[-1]["override"] = np.full((self.n_envs, self.act_dim), np.nan)
+        if overridden:
+            out[-1]["override"][:, 0] = self.given
+        return out
+
+
+def test_an_overridden_component_leaves_the_logprob():
+    u, mean, log_std = torch.tensor([[0.3, -0.2]]), torch.tensor([[0.0, 0.1]]), torch.tensor([-1.0, -0.5])
+    only_second = gaussian_logprob(u[:, 1:], mean[:, 1:], log_std[1:])
+    assert gaussian_logprob(u, mean, log_std, torch.tensor([[False, True]])).item() == pytest.approx(only_second.item())
+    assert gaussian_logprob(u, mean, log_std, torch.tensor([[True, True]])) == gaussian_logprob(u, mean, log_std)
+
+
+@pytest.mark.parametrize("imitation_coef", [0.0, 5.0])
+def test_the_policy_learns_the_command_that_stood_in_place_of_its_action(imitation_coef):
+    env = _SteeredPointGoal(16)
+    cfg = PPOConfig(torso="mlp", n_steps=32, learning_rate=1e-3, imitation_coef=imitation_coef, threads=1)
+    ppo = PPO(env, cfg, seed=0)
+    ppo.start(0)
+    ro = ppo.collect()
+    assert not ro.acted[1::2, :, 0].any() and ro.acted[0::2].all() and ro.acted[..., 1].all()
+    assert torch.allclose(ro.override[1::2, :, 0], torch.tensor(0.5))  # 1.0 in [-2, 2] is 0.5 in [-1, 1]
+    # the rollout's log-probs leave the overridden component out, as the replay does
+    logp, _, _ = ppo.evaluate(ro, torch.arange(env.n_envs))
+    assert torch.allclose(logp, ro.logprobs, atol=1e-5)
+    ppo.update(ro)
+    for _ in range(15):
+        ppo.iterate()
+    obs = torch.as_tensor(env.reset(1))
+    mean = ppo.net.mean_action(obs, ppo.net.initial_state(len(obs)))[0]
+    error = (mean[:, 0] - 0.5).abs().mean().item()
+    if imitation_coef:
+        assert error < 0.15
+    else:  # the component's own samples are what PPO learns from, half the time toward the goal, not 0.5
+        assert error > 0.5
 
 
 def test_reward_scaler_tracks_the_std_of_the_discounted_return():

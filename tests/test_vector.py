@@ -4,6 +4,8 @@ from pathlib import Path
 
 import numpy as np
 
+from marine_marl.controllers.autopilot import Autopilot
+from marine_marl.env.config import EnvConfig
 from marine_marl.env.hooks import WorldHooks
 from marine_marl.env.vector import OwnShipVecEnv
 from marine_marl.scenario import load_scenario, load_scenario_text
@@ -292,3 +294,31 @@ def test_a_centralised_critic_trains_every_ship_and_its_checkpoint_drives(tmp_pa
     res = CliRunner().invoke(main, [*args, "--steps", "200", "--resume"])
     assert res.exit_code == 0, res.output
     assert len((out / "progress.csv").read_text().splitlines()) == 3  # a header and two iterations
+
+
+TRANSIT = """name: transit
+max_steps: 100
+ships:
+  - {id: os, role: own, start: [0, 0], goal: [1, 3], heading_deg: 0, speed_kn: 14, controller: external}
+  - {id: ts1, role: target, start: [TSX, TSY], goal: [TSX, -9.5], heading_deg: 180, speed_kn: 10}
+"""
+
+
+def test_with_the_autopilot_learning_the_rudder_in_transit_is_the_autopilots_and_is_reported():
+    far = load_scenario_text(TRANSIT.replace("TSX", "-9").replace("TSY", "-8"))  # never in the action area
+    near = load_scenario_text(TRANSIT.replace("TSX", "0").replace("TSY", "2.5"))  # head-on, in it from the start
+    action = np.array([[25.0, 14.0], [25.0, 14.0]])
+    plain = OwnShipVecEnv([far, near])
+    plain.reset(0)
+    assert "override" not in plain.step(action)[-1]
+    assert (plain.world.command[:, 0, 0] == 25.0).all()  # a caller-driven ship keeps its rudder by default
+    env = OwnShipVecEnv([far, near], EnvConfig(transit_autopilot_learning=True))
+    env.reset(0)
+    w = env.world
+    assert w.report.n_in_action_area[:, 0].tolist() == [0, 1]
+    want = Autopilot(w.vessels).rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg, 5.0)
+    assert 1.0 < want[0, 0] < 25.0  # the goal lies 18° to starboard
+    override = env.step(action)[-1]["override"]
+    assert w.command[0, 0, 0] == override[0, 0] == want[0, 0]
+    assert np.isnan(override[0, 1]) and np.isnan(override[1]).all()  # the speed, and the ship in an encounter
+    assert w.command[1, 0, 0] == 25.0

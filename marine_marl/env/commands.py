@@ -61,7 +61,8 @@ def _authorise(speed, held_kn, in_danger, n_in_action_area, encounter, duty_to_a
 
 
 class TransitAutopilot:
-    """Steers the policy-driven ships in transit (``EnvConfig.transit_autopilot``) for the point each steers for: no
+    """Steers the policy-driven ships in transit (``EnvConfig.transit_autopilot``), and with
+    ``EnvConfig.transit_autopilot_learning`` the caller-driven ones, for the point each steers for: no
     TS in the action area, which times collision avoidance (§2.2), and that point in sight, so that no land needs
     avoiding on the way. Its autopilot is built on first use: the yaw gain runs a turning trial."""
 
@@ -70,10 +71,10 @@ class TransitAutopilot:
         self._autopilot = None
 
     def in_transit(
-        self, learned: np.ndarray, n_in_action_area: np.ndarray, pos: np.ndarray, target: np.ndarray
+        self, ships: np.ndarray, n_in_action_area: np.ndarray, pos: np.ndarray, target: np.ndarray
     ) -> np.ndarray:
-        """(B, N): the ``learned`` ships in transit."""
-        free = learned & (n_in_action_area == 0)
+        """(B, N): those of ``ships`` in transit."""
+        free = ships & (n_in_action_area == 0)
         if not free.any():
             return free
         return free & self.grid.in_sight(self.chart_id, pos, target, free, self.clearance)

@@ -65,8 +65,15 @@ class EnvConfig(BaseModel):
         description="While no TS is in its action area and the track to the point "
         "it steers for keeps route_sight_clearance_nm from land, a ship driven by a "
         "trained policy (policy:PATH) is steered for that point by the autopilot: the "
-        "action area times collision avoidance (§2.2). A caller-driven ship always keeps "
-        "its rudder. Off: the policy's rudder always applies.",
+        "action area times collision avoidance (§2.2). A caller-driven ship keeps "
+        "its rudder unless transit_autopilot_learning. Off: the policy's rudder always applies.",
+    )
+    transit_autopilot_learning: bool = Field(
+        False,
+        description="The transit autopilot also steers the ships the caller drives (a learner's), so that training "
+        "sees the transits that evaluation does; the learner's view reports the rudder it gave in place of the "
+        "action (``info['override']``), which PPO's imitation_coef teaches the policy to give itself "
+        '(docs/model.md, "Steering outside the action area").',
     )
     contacts: bool = Field(
         False,

@@ -11,6 +11,8 @@ autoreset, per-episode statistics in ``info`` for the rows whose episode ended t
 - With ``leg_returns``, an arrival that draws a new goal ends the ship's return (``terminated``) while she sails on:
   the return of a leg is what reaching that goal earns, not what the legs after it would (docs/model.md, "Returns
   per leg").
+- With ``EnvConfig.transit_autopilot_learning``, ``info["override"]`` (rows, act_dim) gives the command that stood
+  in place of the action, in the action box's units: the transit autopilot's rudder, NaN where the action applied.
 """
 
 from __future__ import annotations
@@ -93,6 +95,10 @@ class _ShipRows:
         self._length[ended] = 0
         if self.leg_returns:  # a goal reached and a new one drawn (a restart sets goals_reached to 0)
             terminated = terminated | ((self._rows(w.goals_reached) > goals) & ~restarted)
+        if w.cfg.transit_autopilot_learning:  # the rudder the autopilot gave in place of the action
+            info["override"] = np.full((self.n_envs, self.act_dim), np.nan)
+            steered = self._rows(w.on_autopilot & driven) & ~restarted
+            info["override"][steered, 0] = self._rows(w.command[..., 0])[steered]
         obs = self._rows(res.obs).astype(np.float32)
         return obs, reward.astype(np.float32), terminated, truncated & ~terminated, restarted, info
 

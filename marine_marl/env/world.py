@@ -284,12 +284,16 @@ class World:
             learned = scripted & self.learned
             if learned.any():  # §3.3.2 holds for trained policies too
                 command[..., 1] = np.where(learned, self._authorised_speed(command[..., 1]), command[..., 1])
-                if self.cfg.transit_autopilot:
-                    on_autopilot = self.transit.in_transit(learned, self.report.n_in_action_area, self.pos, self.target)
-                    rudder = self.transit.rudder_deg(
-                        self.heading, self.heading_error, self.sog_kn, self.max_rudder_deg, self.dt_s
-                    )
-                    command[..., 0] = np.where(on_autopilot, rudder, command[..., 0])
+        steered = (scripted & self.learned) if self.cfg.transit_autopilot else np.zeros_like(driven)
+        if self.cfg.transit_autopilot_learning:
+            steered = steered | driven
+        if steered.any():
+            on_autopilot = self.transit.in_transit(steered, self.report.n_in_action_area, self.pos, self.target)
+            if on_autopilot.any():
+                rudder = self.transit.rudder_deg(
+                    self.heading, self.heading_error, self.sog_kn, self.max_rudder_deg, self.dt_s
+                )
+                command[..., 0] = np.where(on_autopilot, rudder, command[..., 0])
         if self.authority is not None:  # after the transit autopilot: its route turns are bound too
             ships = self.active & (driven | (scripted & self.learned))
             own = ships & ~on_autopilot  # a rudder the ship's own action asked for: a change to it is charged

@@ -74,6 +74,15 @@ class PPOConfig(BaseModel):
         0.0,
         description="Weight of the penalty on a Gaussian mean outside the [-1, 1] action box (docs/model.md).",
     )
+    imitation_coef: float = Field(
+        0.0,
+        ge=0.0,
+        description="Weight of the squared distance, in [-1, 1] units, between the Gaussian mean and the command "
+        "the env applied in place of an action component (``info['override']``, e.g. the transit autopilot's rudder "
+        "with ``transit_autopilot_learning``): the policy learns to give that command itself. An overridden "
+        'component leaves the clipped objective either way: it did not act (docs/model.md, "Steering outside the '
+        'action area").',
+    )
     critic: Literal["local", "central"] = Field(
         "local",
         description="What the value sees: 'local', the ship's own observation (IPPO when every ship learns); "
@@ -208,8 +217,10 @@ class ActorCritic(nn.Module):
 LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 
 
-def gaussian_logprob(u, mean, log_std):
-    return (-0.5 * ((u - mean) * torch.exp(-log_std)) ** 2 - log_std - LOG_SQRT_2PI).sum(-1)
+def gaussian_logprob(u, mean, log_std, acted=None):
+    """log π(u) of the diagonal Gaussian, summed over the action components that ``acted`` (all by default)."""
+    per_component = -0.5 * ((u - mean) * torch.exp(-log_std)) ** 2 - log_std - LOG_SQRT_2PI
+    return (per_component if acted is None else per_component * acted).sum(-1)
 
 
 def action_bound(mean):
@@ -290,6 +301,8 @@ class Rollout:
     valid: torch.Tensor  # (T, B) bool: not a restart step
     init_state: torch.Tensor  # (B, state_size): the torso state before obs[0]
     critic_states: torch.Tensor | None  # (T, B, n_critic_state) for a centralised critic, else None
+    acted: torch.Tensor  # (T, B, act_dim) bool: the component acted, the env did not override it
+    override: torch.Tensor  # (T, B, act_dim): the env's command where it did not, [-1, 1] units (0 elsewhere)
 
 
 class PPO:
@@ -345,6 +358,8 @@ class PPO:
             valid=torch.zeros(T, B, dtype=torch.bool),
             init_state=self.state.clone(),
             critic_states=torch.zeros(T, B, self.net.n_critic_state) if central else None,
+            acted=torch.ones(T, B, env.act_dim, dtype=torch.bool),
+            override=torch.zeros(T, B, env.act_dim),
         )
         log_std = self.net.log_std.detach()
         with torch.no_grad():
@@ -354,7 +369,12 @@ class PPO:
                 u = mean[0] + log_std.exp() * torch.randn_like(mean[0])
                 obs, reward, term, trunc, restarted, info = env.step(unit_to_box(u.numpy(), env.act_low, env.act_high))
                 ro.obs[t], ro.starts[t], ro.actions[t] = self.obs, self.starts, u
-                ro.logprobs[t], ro.values[t] = gaussian_logprob(u, mean[0], log_std), value[0]
+                if "override" in info:
+                    given = torch.as_tensor(info["override"], dtype=torch.float32)
+                    ro.acted[t] = given.isnan()
+                    low, high = torch.as_tensor(env.act_low), torch.as_tensor(env.act_high)
+                    ro.override[t] = torch.where(ro.acted[t], 0.0, 2.0 * (given - low) / (high - low) - 1.0)
+                ro.logprobs[t], ro.values[t] = gaussian_logprob(u, mean[0], log_std, ro.acted[t]), value[0]
                 if central:
                     ro.critic_states[t] = seen[0]
                 ro.rewards[t] = torch.as_tensor(reward)
@@ -376,7 +396,7 @@ class PPO:
         the Gaussian means (T, len, act_dim)."""
         seen = None if ro.critic_states is None else ro.critic_states[:, envs]
         mean, value, _ = self.net(ro.obs[:, envs], ro.init_state[envs], ro.starts[:, envs], seen)
-        return gaussian_logprob(ro.actions[:, envs], mean, self.net.log_std), value, mean
+        return gaussian_logprob(ro.actions[:, envs], mean, self.net.log_std, ro.acted[:, envs]), value, mean
 
     def learning_rate(self) -> float:
         """The learning rate at the present env step (``lr_anneal_steps``)."""
@@ -392,7 +412,8 @@ class PPO:
         for group in self.optimizer.param_groups:
             group["lr"] = lr
         adv, returns = gae(ro.rewards, ro.values, ro.terminated, ro.truncated, ro.valid, cfg.gamma, cfg.gae_lambda)
-        sums = dict.fromkeys(("policy_loss", "value_loss", "entropy", "action_bound", "approx_kl", "clip_frac"), 0.0)
+        keys = ("policy_loss", "value_loss", "entropy", "action_bound", "imitation", "approx_kl", "clip_frac")
+        sums = dict.fromkeys(keys, 0.0)
         n_updates = 0
         for _ in range(cfg.epochs):
             for group in np.array_split(self.rng.permutation(self.env.n_envs), cfg.minibatches):
@@ -411,7 +432,10 @@ class PPO:
                 policy_loss = (torch.max(-a * ratio, -a * clipped) * m).sum() / n  # Eq. 9, as a loss
                 value_loss = (0.5 * (value - returns[:, envs]) ** 2 * m).sum() / n
                 bound_loss = (action_bound(mean) * m).sum() / n
+                overridden = ~ro.acted[:, envs]
+                imitation = (((mean - ro.override[:, envs]) ** 2 * overridden).sum(-1) * m).sum() / n
                 loss = policy_loss + cfg.vf_coef * value_loss + cfg.bound_coef * bound_loss
+                loss = loss + cfg.imitation_coef * imitation
                 self.optimizer.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(self.net.parameters(), cfg.max_grad_norm)
@@ -421,6 +445,7 @@ class PPO:
                     sums["value_loss"] += value_loss.item()
                     sums["entropy"] += entropy.item()
                     sums["action_bound"] += bound_loss.item()
+                    sums["imitation"] += imitation.item()
                     sums["approx_kl"] += (((ratio - 1) - log_ratio) * m).sum().item() / n.item()
                     sums["clip_frac"] += (((ratio - 1).abs() > cfg.clip_coef).float() * m).sum().item() / n.item()
                 n_updates += 1

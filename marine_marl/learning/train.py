@@ -27,8 +27,8 @@ from marine_marl.learning.ddpg import DDPG
 from marine_marl.learning.ppo import PPO
 from marine_marl.learning.vec_env import VecEnv
 
-# learner settings a resumed run may change (the next stage of a recipe); the rest are fixed
-RESUME_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "gamma", "threads")  # threads: speed alone
+# learner settings a resumed run may change (the next stage of a recipe; threads: speed alone); the rest are fixed
+RESUME_SETTINGS = ("learning_rate", "lr_anneal_steps", "bound_coef", "imitation_coef", "gamma", "threads")
 
 
 def train(
