@@ -243,6 +243,7 @@ class _SteeredPointGoal(PointGoalVecEnv):
         out[-1]["override"] = np.full((self.n_envs, self.act_dim), np.nan)
         if overridden:
             out[-1]["override"][:, 0] = self.given
+        out[-1]["teacher"] = out[-1]["override"]
         return out
 
 
@@ -261,7 +262,8 @@ def test_the_policy_learns_the_command_that_stood_in_place_of_its_action(imitati
     ppo.start(0)
     ro = ppo.collect()
     assert not ro.acted[1::2, :, 0].any() and ro.acted[0::2].all() and ro.acted[..., 1].all()
-    assert torch.allclose(ro.override[1::2, :, 0], torch.tensor(0.5))  # 1.0 in [-2, 2] is 0.5 in [-1, 1]
+    assert (ro.taught == ~ro.acted).all()
+    assert torch.allclose(ro.teacher[1::2, :, 0], torch.tensor(0.5))  # 1.0 in [-2, 2] is 0.5 in [-1, 1]
     # the rollout's log-probs leave the overridden component out, as the replay does
     logp, _, _ = ppo.evaluate(ro, torch.arange(env.n_envs))
     assert torch.allclose(logp, ro.logprobs, atol=1e-5)

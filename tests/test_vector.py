@@ -304,7 +304,7 @@ ships:
 """
 
 
-def test_with_the_autopilot_learning_the_rudder_in_transit_is_the_autopilots_and_is_reported():
+def test_with_the_autopilot_learning_its_rudder_in_transit_is_reported_and_with_steer_applied():
     far = load_scenario_text(TRANSIT.replace("TSX", "-9").replace("TSY", "-8"))  # never in the action area
     near = load_scenario_text(TRANSIT.replace("TSX", "0").replace("TSY", "2.5"))  # head-on, in it from the start
     action = np.array([[25.0, 14.0], [25.0, 14.0]])
@@ -312,13 +312,21 @@ def test_with_the_autopilot_learning_the_rudder_in_transit_is_the_autopilots_and
     plain.reset(0)
     assert "override" not in plain.step(action)[-1]
     assert (plain.world.command[:, 0, 0] == 25.0).all()  # a caller-driven ship keeps its rudder by default
-    env = OwnShipVecEnv([far, near], EnvConfig(transit_autopilot_learning=True))
-    env.reset(0)
-    w = env.world
-    assert w.report.n_in_action_area[:, 0].tolist() == [0, 1]
-    want = Autopilot(w.vessels).rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg, 5.0)
-    assert 1.0 < want[0, 0] < 25.0  # the goal lies 18° to starboard
-    override = env.step(action)[-1]["override"]
-    assert w.command[0, 0, 0] == override[0, 0] == want[0, 0]
-    assert np.isnan(override[0, 1]) and np.isnan(override[1]).all()  # the speed, and the ship in an encounter
-    assert w.command[1, 0, 0] == 25.0
+    for learning in ("steer", "teach"):
+        env = OwnShipVecEnv([far, near], EnvConfig(transit_autopilot_learning=learning))
+        env.reset(0)
+        w = env.world
+        assert w.report.n_in_action_area[:, 0].tolist() == [0, 1]
+        want = Autopilot(w.vessels).rudder_deg(w.heading, w.heading + w.heading_error, w.sog_kn, w.max_rudder_deg, 5.0)
+        assert 1.0 < want[0, 0] < 25.0  # the goal lies 18° to starboard
+        info = env.step(action)[-1]
+        teacher = info["teacher"]
+        assert teacher[0, 0] == want[0, 0]
+        assert np.isnan(teacher[0, 1]) and np.isnan(teacher[1]).all()  # the speed, and the ship in an encounter
+        assert w.command[1, 0, 0] == 25.0
+        if learning == "steer":  # the autopilot's rudder stood in place of the action
+            assert w.command[0, 0, 0] == want[0, 0] and w.on_autopilot[0, 0]
+            assert np.array_equal(info["override"], teacher, equal_nan=True)
+        else:  # DAgger: the ship keeps its rudder, the autopilot says what it would give
+            assert w.command[0, 0, 0] == 25.0 and not w.on_autopilot[0, 0]
+            assert "override" not in info

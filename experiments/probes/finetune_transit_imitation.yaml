@@ -10,7 +10,7 @@ waters:
   env:
     rewards: {r_collision: -6000.0, land_clearance_nm: 0.25, zeta_land: -20.0}
     contacts: true
-    transit_autopilot_learning: true
+    transit_autopilot_learning: steer
 learner:
   gamma: 0.99
   learning_rate: 1.0e-4

@@ -66,14 +66,15 @@ class EnvConfig(BaseModel):
         "it steers for keeps route_sight_clearance_nm from land, a ship driven by a "
         "trained policy (policy:PATH) is steered for that point by the autopilot: the "
         "action area times collision avoidance (§2.2). A caller-driven ship keeps "
-        "its rudder unless transit_autopilot_learning. Off: the policy's rudder always applies.",
+        "its rudder unless transit_autopilot_learning is steer. Off: the policy's rudder always applies.",
     )
-    transit_autopilot_learning: bool = Field(
-        False,
-        description="The transit autopilot also steers the ships the caller drives (a learner's), so that training "
-        "sees the transits that evaluation does; the learner's view reports the rudder it gave in place of the "
-        "action (``info['override']``), which PPO's imitation_coef teaches the policy to give itself "
-        '(docs/model.md, "Steering outside the action area").',
+    transit_autopilot_learning: Literal["off", "steer", "teach"] = Field(
+        "off",
+        description="The transit autopilot and the ships the caller drives (a learner's), in transit: steer, it "
+        "steers them as it steers a policy-driven ship, so that training sees the transits evaluation does; teach, "
+        "they steer themselves and it only says what it would give (DAgger's expert). Either way the learner's "
+        "view reports its rudder (``info['teacher']``; with steer also ``info['override']``), which PPO's "
+        'imitation_coef teaches the policy to give itself (docs/model.md, "Learning the transit").',
     )
     contacts: bool = Field(
         False,

@@ -11,8 +11,9 @@ autoreset, per-episode statistics in ``info`` for the rows whose episode ended t
 - With ``leg_returns``, an arrival that draws a new goal ends the ship's return (``terminated``) while she sails on:
   the return of a leg is what reaching that goal earns, not what the legs after it would (docs/model.md, "Returns
   per leg").
-- With ``EnvConfig.transit_autopilot_learning``, ``info["override"]`` (rows, act_dim) gives the command that stood
-  in place of the action, in the action box's units: the transit autopilot's rudder, NaN where the action applied.
+- With ``EnvConfig.transit_autopilot_learning``, ``info["teacher"]`` (rows, act_dim) gives the transit autopilot's
+  rudder for the rows in transit, in the action box's units, NaN elsewhere; with ``steer`` it stood in place of the
+  action, and ``info["override"]`` says so.
 """
 
 from __future__ import annotations
@@ -95,10 +96,13 @@ class _ShipRows:
         self._length[ended] = 0
         if self.leg_returns:  # a goal reached and a new one drawn (a restart sets goals_reached to 0)
             terminated = terminated | ((self._rows(w.goals_reached) > goals) & ~restarted)
-        if w.cfg.transit_autopilot_learning:  # the rudder the autopilot gave in place of the action
-            info["override"] = np.full((self.n_envs, self.act_dim), np.nan)
-            steered = self._rows(w.on_autopilot & driven) & ~restarted
-            info["override"][steered, 0] = self._rows(w.command[..., 0])[steered]
+        if w.transit_teacher is not None:  # the transit autopilot's rudder for the rows in transit
+            info["teacher"] = np.full((self.n_envs, self.act_dim), np.nan)
+            rudder = self._rows(w.transit_teacher)
+            taught = np.isfinite(rudder) & ~restarted
+            info["teacher"][taught, 0] = rudder[taught]
+            if w.cfg.transit_autopilot_learning == "steer":  # and it stood in place of the action
+                info["override"] = info["teacher"]
         obs = self._rows(res.obs).astype(np.float32)
         return obs, reward.astype(np.float32), terminated, truncated & ~terminated, restarted, info
 

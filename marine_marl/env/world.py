@@ -156,6 +156,7 @@ class World:
         self.leg_start = self.start.copy()
         self.command = np.stack([np.zeros((B, N)), self.start_speed_kn], axis=-1)  # [rudder deg, speed kn]
         self.on_autopilot = np.zeros((B, N), bool)  # the rudder in force is the transit autopilot's
+        self.transit_teacher = None  # with transit_autopilot_learning, (B, N): its rudder (deg) for learning ships
         self.enc_state = EncounterState.zeros(B, N)
         self.report = EncounterReport.empty(B, N)
         self.course_log = CourseLog(self._course_steps, B, N)
@@ -285,14 +286,20 @@ class World:
             if learned.any():  # §3.3.2 holds for trained policies too
                 command[..., 1] = np.where(learned, self._authorised_speed(command[..., 1]), command[..., 1])
         steered = (scripted & self.learned) if self.cfg.transit_autopilot else np.zeros_like(driven)
-        if self.cfg.transit_autopilot_learning:
+        learning = self.cfg.transit_autopilot_learning
+        if learning != "off":
             steered = steered | driven
+            self.transit_teacher = np.full(self.real.shape, np.nan)
         if steered.any():
             on_autopilot = self.transit.in_transit(steered, self.report.n_in_action_area, self.pos, self.target)
             if on_autopilot.any():
                 rudder = self.transit.rudder_deg(
                     self.heading, self.heading_error, self.sog_kn, self.max_rudder_deg, self.dt_s
                 )
+                if learning != "off":
+                    self.transit_teacher = np.where(on_autopilot & driven, rudder, np.nan)
+                    if learning == "teach":  # the learning ships keep their rudder
+                        on_autopilot &= ~driven
                 command[..., 0] = np.where(on_autopilot, rudder, command[..., 0])
         if self.authority is not None:  # after the transit autopilot: its route turns are bound too
             ships = self.active & (driven | (scripted & self.learned))

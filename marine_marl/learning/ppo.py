@@ -77,11 +77,11 @@ class PPOConfig(BaseModel):
     imitation_coef: float = Field(
         0.0,
         ge=0.0,
-        description="Weight of the squared distance, in [-1, 1] units, between the Gaussian mean and the command "
-        "the env applied in place of an action component (``info['override']``, e.g. the transit autopilot's rudder "
-        "with ``transit_autopilot_learning``): the policy learns to give that command itself. An overridden "
-        'component leaves the clipped objective either way: it did not act (docs/model.md, "Steering outside the '
-        'action area").',
+        description="Weight of the squared distance, in [-1, 1] units, between the Gaussian mean and a teacher's "
+        "command for an action component (``info['teacher']``, e.g. the transit autopilot's rudder with "
+        "``transit_autopilot_learning``): the policy learns to give that command itself. A component the env "
+        "overrode (``info['override']``) leaves the clipped objective either way: it did not act (docs/model.md, "
+        '"Learning the transit").',
     )
     critic: Literal["local", "central"] = Field(
         "local",
@@ -302,7 +302,8 @@ class Rollout:
     init_state: torch.Tensor  # (B, state_size): the torso state before obs[0]
     critic_states: torch.Tensor | None  # (T, B, n_critic_state) for a centralised critic, else None
     acted: torch.Tensor  # (T, B, act_dim) bool: the component acted, the env did not override it
-    override: torch.Tensor  # (T, B, act_dim): the env's command where it did not, [-1, 1] units (0 elsewhere)
+    taught: torch.Tensor  # (T, B, act_dim) bool: a teacher gave a command for it
+    teacher: torch.Tensor  # (T, B, act_dim): that command, [-1, 1] units (0 elsewhere)
 
 
 class PPO:
@@ -359,7 +360,8 @@ class PPO:
             init_state=self.state.clone(),
             critic_states=torch.zeros(T, B, self.net.n_critic_state) if central else None,
             acted=torch.ones(T, B, env.act_dim, dtype=torch.bool),
-            override=torch.zeros(T, B, env.act_dim),
+            taught=torch.zeros(T, B, env.act_dim, dtype=torch.bool),
+            teacher=torch.zeros(T, B, env.act_dim),
         )
         log_std = self.net.log_std.detach()
         with torch.no_grad():
@@ -370,10 +372,12 @@ class PPO:
                 obs, reward, term, trunc, restarted, info = env.step(unit_to_box(u.numpy(), env.act_low, env.act_high))
                 ro.obs[t], ro.starts[t], ro.actions[t] = self.obs, self.starts, u
                 if "override" in info:
-                    given = torch.as_tensor(info["override"], dtype=torch.float32)
-                    ro.acted[t] = given.isnan()
+                    ro.acted[t] = torch.as_tensor(np.isnan(info["override"]))
+                if "teacher" in info:
+                    given = torch.as_tensor(info["teacher"], dtype=torch.float32)
+                    ro.taught[t] = ~given.isnan()
                     low, high = torch.as_tensor(env.act_low), torch.as_tensor(env.act_high)
-                    ro.override[t] = torch.where(ro.acted[t], 0.0, 2.0 * (given - low) / (high - low) - 1.0)
+                    ro.teacher[t] = torch.where(ro.taught[t], 2.0 * (given - low) / (high - low) - 1.0, 0.0)
                 ro.logprobs[t], ro.values[t] = gaussian_logprob(u, mean[0], log_std, ro.acted[t]), value[0]
                 if central:
                     ro.critic_states[t] = seen[0]
@@ -432,8 +436,8 @@ class PPO:
                 policy_loss = (torch.max(-a * ratio, -a * clipped) * m).sum() / n  # Eq. 9, as a loss
                 value_loss = (0.5 * (value - returns[:, envs]) ** 2 * m).sum() / n
                 bound_loss = (action_bound(mean) * m).sum() / n
-                overridden = ~ro.acted[:, envs]
-                imitation = (((mean - ro.override[:, envs]) ** 2 * overridden).sum(-1) * m).sum() / n
+                taught = ro.taught[:, envs]
+                imitation = (((mean - ro.teacher[:, envs]) ** 2 * taught).sum(-1) * m).sum() / n
                 loss = policy_loss + cfg.vf_coef * value_loss + cfg.bound_coef * bound_loss
                 loss = loss + cfg.imitation_coef * imitation
                 self.optimizer.zero_grad()

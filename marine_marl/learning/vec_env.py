@@ -16,9 +16,9 @@ Semantics (Gymnasium's NEXT-STEP autoreset), for every environment b of the batc
   sails on toward a new one, where each leg is its own return (``TrainingWatersConfig.returns``). Its ``obs[b]`` is
   the next leg's first observation and the next step is no restart; a recurrent state carries on (the same ship).
 - ``info`` holds arrays (B,) for the episodes that ended at this step, NaN elsewhere: ``episode_return``,
-  ``episode_length``, ``success`` (1/0) and ``collision`` (1/0). Optionally ``override`` (B, act_dim): where the
-  env applied a command of its own in place of an action component, that command (in the action box), NaN where the
-  action applied; such a component did not act.
+  ``episode_length``, ``success`` (1/0) and ``collision`` (1/0). Optionally, each (B, act_dim) in the action box
+  with NaN where there is none: ``override``, the command the env applied in place of an action component (such a
+  component did not act), and ``teacher``, a command to imitate (a teacher's, e.g. the transit autopilot's).
 
 - ``critic_state(n_ships)`` (optional: a centralised critic needs it) returns (B, ``critic_state_dim(n_ships)``)
   float32 in [-1, 1], each environment's state beyond its observation after the last ``reset`` or ``step``, for the

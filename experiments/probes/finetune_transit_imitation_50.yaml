@@ -1,0 +1,20 @@
+# imitation_coef 50 (finetune_transit_imitation.yaml has 5). A 10 M-step fine-tune of policies/ppo_gru.pt in which the transit autopilot steers the learning own ship in transit
+# (no TS in its action area, its track clear of land), as it steers a policy-driven ship at evaluation, and the policy
+# is taught the autopilot's rudder there (imitation_coef): so that with transit_autopilot false the policy holds its
+# own course until an encounter begins (docs/experiments.md, "The policy's own transit"). The tenth stage's recipe
+# (experiments/ppo_gru/10_route.yaml) otherwise, the learning rate 1e-4 annealed to 0 over the 10 M steps.
+waters:
+  goal: {min_nm: 1.5, max_nm: 8.0}
+  generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}, os_waypoints: true}
+  new_ships: true
+  env:
+    rewards: {r_collision: -6000.0, land_clearance_nm: 0.25, zeta_land: -20.0}
+    contacts: true
+    transit_autopilot_learning: steer
+learner:
+  gamma: 0.99
+  learning_rate: 1.0e-4
+  lr_anneal_steps: [104005632, 114005632]
+  bound_coef: 1.0
+  imitation_coef: 50.0
+  threads: 1
