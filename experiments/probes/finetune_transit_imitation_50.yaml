@@ -1,8 +1,9 @@
-# imitation_coef 50 (finetune_transit_imitation.yaml has 5). A 10 M-step fine-tune of policies/ppo_gru.pt in which the transit autopilot steers the learning own ship in transit
+# A 10 M-step fine-tune of policies/ppo_gru.pt in which the transit autopilot steers the learning own ship in transit
 # (no TS in its action area, its track clear of land), as it steers a policy-driven ship at evaluation, and the policy
-# is taught the autopilot's rudder there (imitation_coef): so that with transit_autopilot false the policy holds its
-# own course until an encounter begins (docs/experiments.md, "The policy's own transit"). The tenth stage's recipe
-# (experiments/ppo_gru/10_route.yaml) otherwise, the learning rate 1e-4 annealed to 0 over the 10 M steps.
+# is taught the autopilot's rudder there (imitation_coef 50; finetune_transit_imitation.yaml has 5): so that with
+# transit_autopilot false the policy holds its own course until an encounter begins (docs/experiments.md, "The
+# policy's own transit"). The tenth stage's recipe (experiments/ppo_gru/10_route.yaml) otherwise, the learning rate
+# 1e-4 annealed to 0 over the 10 M steps.
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}, os_waypoints: true}
