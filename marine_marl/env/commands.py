@@ -17,19 +17,51 @@ DUTY_TO_ACT = np.zeros(max(Encounter) + 1, bool)  # by Encounter: the observer m
 DUTY_TO_ACT[[Encounter.HEAD_ON, Encounter.OVERTAKING, Encounter.CROSSING_GIVE_WAY]] = True
 
 
+def caller_command(
+    command: np.ndarray, actions: np.ndarray, driven: np.ndarray, max_rudder_deg: np.ndarray, max_speed_kn: np.ndarray
+) -> tuple[int, int] | None:
+    """Writes the caller's actions (B, N, 2) [rudder deg, speed kn] of the ``driven`` ships into ``command`` in place,
+    each clipped to its ship's box (Eq. 17); one compiled pass, since a step of a few ships is mostly plumbing. The
+    (b, i) of the first driven ship whose action is not finite, ``command`` then untouched; else None."""
+    bad = _caller_command(command, np.asarray(actions, np.float64), driven, max_rudder_deg, max_speed_kn)
+    return None if bad < 0 else divmod(int(bad), driven.shape[1])
+
+
+@numba.njit(cache=True)
+def _caller_command(command, actions, driven, max_rudder, max_speed):
+    B, N = driven.shape
+    for k in range(B * N):
+        b, i = divmod(k, N)
+        if driven[b, i] and not (np.isfinite(actions[b, i, 0]) and np.isfinite(actions[b, i, 1])):
+            return k
+    for b in range(B):
+        for i in range(N):
+            if driven[b, i]:
+                command[b, i, 0] = min(max(actions[b, i, 0], -max_rudder[b, i]), max_rudder[b, i])
+                command[b, i, 1] = min(max(actions[b, i, 1], 0.0), max_speed[b, i])
+    return -1
+
+
 def authorised_speed(
-    speed: np.ndarray, held_kn: np.ndarray, report: EncounterReport, encounter: np.ndarray, cfg: EnvConfig
+    speed: np.ndarray,
+    held_kn: np.ndarray,
+    report: EncounterReport,
+    encounter: np.ndarray,
+    cfg: EnvConfig,
+    ships: np.ndarray,
 ) -> np.ndarray:
-    """The commanded speed (B, N) a learning ship gets for the ``speed`` it asks (§3.3.2): ``free_speed_kn`` while no
-    TS is in its action area; with ``speed_authority`` "duty", also the speed it had (``held_kn``) while the TSs in it
-    set no duty to act (none head-on, overtaken or to give way to, none in its domain): Rule 17 stands it on. With
-    ``encounter_speed_max`` "free", no more than ``free_speed_kn`` unless a TS is in its domain."""
+    """The commanded speed (B, N) a learning ship of ``ships`` (B, N) gets for the ``speed`` it asks (§3.3.2), the
+    others keeping theirs: ``free_speed_kn`` while no TS is in its action area; with ``speed_authority`` "duty", also
+    the speed it had (``held_kn``) while the TSs in it set no duty to act (none head-on, overtaken or to give way to,
+    none in its domain): Rule 17 stands it on. With ``encounter_speed_max`` "free", no more than ``free_speed_kn``
+    unless a TS is in its domain."""
     if cfg.free_speed_kn is None:
         return speed
     out = np.empty(np.shape(speed))
     _authorise(
         np.ascontiguousarray(speed, np.float64),
         np.ascontiguousarray(held_kn, np.float64),
+        np.ascontiguousarray(ships, np.bool_),
         report.in_danger,
         report.n_in_action_area,
         np.ascontiguousarray(encounter),
@@ -43,20 +75,25 @@ def authorised_speed(
 
 
 @numba.njit(cache=True)
-def _authorise(speed, held_kn, in_danger, n_in_action_area, encounter, duty_to_act, free_kn, cap_free, duty, out):
+def _authorise(
+    speed, held_kn, ships, in_danger, n_in_action_area, encounter, duty_to_act, free_kn, cap_free, duty, out
+):
     for b in range(speed.shape[0]):
         for i in range(speed.shape[1]):
             v = speed[b, i]
-            if cap_free and not in_danger[b, i]:
-                v = min(v, free_kn)
-            if n_in_action_area[b, i] == 0:
+            if not ships[b, i]:
+                pass
+            elif n_in_action_area[b, i] == 0:
                 v = free_kn
-            elif duty and not in_danger[b, i]:
-                stands_on = True  # no TS in the action area sets a duty to act
-                for j in range(encounter.shape[2]):
-                    stands_on &= not duty_to_act[encounter[b, i, j]]
-                if stands_on:
-                    v = held_kn[b, i]
+            else:
+                if cap_free and not in_danger[b, i]:
+                    v = min(v, free_kn)
+                if duty and not in_danger[b, i]:
+                    stands_on = True  # no TS in the action area sets a duty to act
+                    for j in range(encounter.shape[2]):
+                        stands_on &= not duty_to_act[encounter[b, i, j]]
+                    if stands_on:
+                        v = held_kn[b, i]
             out[b, i] = v
 
 

@@ -21,7 +21,7 @@ from marine_marl.controllers import EXTERNAL, make_controllers
 from marine_marl.controllers.base import ShipView
 from marine_marl.env import events, route
 from marine_marl.env.checks import check_seed, step_inputs
-from marine_marl.env.commands import TransitAutopilot, authorised_speed
+from marine_marl.env.commands import TransitAutopilot, authorised_speed, caller_command
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.course_authority import CourseAuthority
 from marine_marl.env.events import Outcome
@@ -253,15 +253,10 @@ class World:
         command = self.command.copy()
         on_autopilot = np.zeros(self.real.shape, bool)
         if driven.any():
-            a = np.asarray(actions, dtype=np.float64)
-            bad = driven & ~np.isfinite(a).all(axis=-1)
-            if bad.any():
-                b, i = np.argwhere(bad)[0]
-                raise InputError(f"action {a[b, i].tolist()} for agent {self.ids[b][i]!r} is not finite")
-            rudder = np.minimum(np.maximum(a[..., 0], -self.max_rudder_deg), self.max_rudder_deg)
-            speed = self._authorised_speed(np.minimum(np.maximum(a[..., 1], 0.0), self.max_speed_kn))
-            command[..., 0] = np.where(driven, rudder, command[..., 0])
-            command[..., 1] = np.where(driven, speed, command[..., 1])
+            bad = caller_command(command, actions, driven, self.max_rudder_deg, self.max_speed_kn)
+            if bad is not None:
+                raise InputError(f"action {actions[bad].tolist()} for agent {self.ids[bad[0]][bad[1]]!r} is not finite")
+            command[..., 1] = self._authorised_speed(command[..., 1], driven)
         scripted = self.active & ~driven
         missing = scripted & self.external
         if missing.any():
@@ -284,7 +279,7 @@ class World:
                     command = np.where(rows[..., None], act, command)
             learned = scripted & self.learned
             if learned.any():  # §3.3.2 holds for trained policies too
-                command[..., 1] = np.where(learned, self._authorised_speed(command[..., 1]), command[..., 1])
+                command[..., 1] = self._authorised_speed(command[..., 1], learned)
         steered = (scripted & self.learned) if self.cfg.transit_autopilot else np.zeros_like(driven)
         learning = self.cfg.transit_autopilot_learning
         if learning != "off":
@@ -308,8 +303,8 @@ class World:
         self.command = np.where(self.active[..., None], command, self.command)
         self.on_autopilot = on_autopilot
 
-    def _authorised_speed(self, speed: np.ndarray) -> np.ndarray:
-        return authorised_speed(speed, self.command[..., 1], self.report, self.enc_state.encounter, self.cfg)
+    def _authorised_speed(self, speed: np.ndarray, ships: np.ndarray) -> np.ndarray:
+        return authorised_speed(speed, self.command[..., 1], self.report, self.enc_state.encounter, self.cfg, ships)
 
     def _sense(self) -> None:
         """What every ship senses after the dynamics: position, velocity, radar, domain, land, encounters (the env's,
