@@ -55,6 +55,7 @@ from marine_marl.sensing.encounter import Compliance, Encounter
 
 REWARD_TERMS = ("ending", "guided", "colregs", "domain", "path")
 INFOS = ("numeric", "full")
+NUMERIC_INFOS = ("outcome", "in_action_area", "immediate_danger", *(f"reward_{k}" for k in REWARD_TERMS))
 ENCOUNTER_NAMES = [e.name.lower() for e in Encounter]
 COMPLIANCE_NAMES = [c.name.lower() for c in Compliance]
 
@@ -165,9 +166,8 @@ class MarineParallelEnv(ParallelEnv):
         terms = [getattr(rewards, k)[0].tolist() if rewards is not None else [0.0] * n for k in REWARD_TERMS]
         idx = self._index
         if self.infos == "numeric":
-            keys = ("outcome", "in_action_area", "immediate_danger", *(f"reward_{k}" for k in REWARD_TERMS))
-            rows = list(zip(outcome, n_area, [int(d) for d in danger], *terms))  # per ship, in ``keys`` order
-            return {ag: dict(zip(keys, rows[idx[ag]])) for ag in agents}
+            rows = list(zip(outcome, n_area, map(int, danger), *terms))  # per ship, in NUMERIC_INFOS order
+            return {ag: dict(zip(NUMERIC_INFOS, rows[idx[ag]])) for ag in agents}
         enc, comp, in_area = (
             w.enc_state.encounter[0].tolist(),
             rep.compliance[0].tolist(),
