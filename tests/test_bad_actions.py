@@ -9,6 +9,7 @@ import torch
 from click.testing import CliRunner
 
 from marine_marl.cli import main
+from marine_marl.env import World
 from marine_marl.env.gym import MarineGymEnv
 from marine_marl.env.parallel import MarineParallelEnv
 from marine_marl.errors import InputError, MarineMarlError
@@ -55,6 +56,20 @@ def test_non_finite_actions_name_the_agent(scenario):
         with pytest.raises(InputError, match="for agent 'os' is not finite"):
             env.step({"os": bad})
     env.step({"os": [1e300, -1e300]})  # huge finite values are clipped into the box
+    assert env.world.command[0, 0, 0] == env.world.max_rudder_deg[0, 0]
+
+
+def test_a_non_finite_action_in_a_batch_names_its_ship_and_changes_no_command(scenario):
+    world = World([scenario, scenario])
+    world.reset(0)
+    actions = np.zeros((2, world.n_ships, 2)) + [5.0, 10.0]
+    actions[1, 1] = [np.nan, 10.0]
+    before = world.command.copy()
+    with pytest.raises(InputError, match=f"for agent {world.ids[1][1]!r} is not finite"):
+        world.step(actions, np.ones((2, world.n_ships), bool))
+    assert np.array_equal(world.command, before)
+    world.step(actions[:1].repeat(2, axis=0), np.ones((2, world.n_ships), bool))  # the same world steps on
+    assert np.array_equal(world.command[..., 0], np.full((2, world.n_ships), 5.0))
 
 
 def test_gym_step_before_reset_after_the_end_and_bad_actions(scenario):
