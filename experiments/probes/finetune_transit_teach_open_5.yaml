@@ -1,11 +1,11 @@
-# Run E: finetune_transit_teach_open.yaml (run D) with a tenth of its imitation weight, to see whether D's
-# groundings come with the weight. A 10 M-step fine-tune of policies/ppo_gru.pt in which the learning own ship
-# steers itself in transit (no TS in its action area, its track clear of land) and is taught there the rudder the transit autopilot would give
-# (transit_autopilot_learning: teach, DAgger's expert; imitation_coef 5), so that with transit_autopilot false it
-# holds its own course until an encounter begins and comes back to it from where its own rudder took it
-# (docs/experiments.md, "The policy's own transit"). A quarter of the waters open water (open_share), where the
-# Table 3 encounters lie. The tenth stage's recipe (experiments/ppo_gru/10_route.yaml) otherwise, the learning rate
-# 1e-4 annealed to 0 over the 10 M steps.
+# Run E: finetune_transit_teach_open.yaml (run D) with a tenth of its imitation weight, to see whether D's groundings
+# come with the weight. A 10 M-step fine-tune of policies/ppo_gru.pt in which the learning own ship steers itself in
+# transit (no TS in its action area, its track clear of land) and is taught there the rudder the transit autopilot
+# would give (transit_autopilot_learning: teach, DAgger's expert; imitation_coef 5), so that with transit_autopilot
+# false it holds its own course until an encounter begins and comes back to it from where its own rudder took it
+# (docs/experiments.md, "The policy's own transit"). A quarter of the waters open water (open_share), where the Table
+# 3 encounters lie. The tenth stage's recipe (experiments/ppo_gru/10_route.yaml) otherwise, the learning rate 1e-4
+# annealed to 0 over the 10 M steps.
 waters:
   goal: {min_nm: 1.5, max_nm: 8.0}
   generator: {os_goal: {min_nm: 2.0, max_nm: 8.0}, os_waypoints: true}
