@@ -30,10 +30,10 @@ def caller_command(
 @numba.njit(cache=True)
 def _caller_command(command, actions, driven, max_rudder, max_speed):
     B, N = driven.shape
-    for k in range(B * N):
-        b, i = divmod(k, N)
-        if driven[b, i] and not (np.isfinite(actions[b, i, 0]) and np.isfinite(actions[b, i, 1])):
-            return k
+    for b in range(B):
+        for i in range(N):
+            if driven[b, i] and not (np.isfinite(actions[b, i, 0]) and np.isfinite(actions[b, i, 1])):
+                return b * N + i
     for b in range(B):
         for i in range(N):
             if driven[b, i]:
@@ -81,14 +81,12 @@ def _authorise(
     for b in range(speed.shape[0]):
         for i in range(speed.shape[1]):
             v = speed[b, i]
-            if not ships[b, i]:
-                pass
-            elif n_in_action_area[b, i] == 0:
+            if ships[b, i] and n_in_action_area[b, i] == 0:
                 v = free_kn
-            else:
-                if cap_free and not in_danger[b, i]:
+            elif ships[b, i] and not in_danger[b, i]:
+                if cap_free:
                     v = min(v, free_kn)
-                if duty and not in_danger[b, i]:
+                if duty:
                     stands_on = True  # no TS in the action area sets a duty to act
                     for j in range(encounter.shape[2]):
                         stands_on &= not duty_to_act[encounter[b, i, j]]
