@@ -5,12 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from marine_marl.units import KN, wrap_pi
+from marine_marl.units import KN, NM, wrap_pi
 from marine_marl.vessel import load_vessel_type
 from marine_marl.vessel.dynamics import (
     MAX_SUBSTEP_S,
     ShipState,
     ground_velocity,
+    sensed_motion,
     step,
     substeps,
     vessel_params,
@@ -241,6 +242,19 @@ def test_ground_velocity_adds_the_current():
     ve, vn = ground_velocity(s, w)
     np.testing.assert_allclose(ve[0], [w[0, 10], 3.0 + w[0, 10]], atol=1e-12)
     np.testing.assert_allclose(vn[0], [2.0 + w[0, 11], w[0, 11]], atol=1e-12)
+
+
+def test_sensed_motion_reads_the_state_in_nm_and_kn():
+    s = ShipState.create(1, 2, x=[1852.0, -926.0], y=[3704.0, 0.0], psi=[0.0, math.pi / 2], u=[2.0, 3.0], v=[0.5, 0.0])
+    w = weather(1)
+    pos, heading, vel, sog = sensed_motion(s, w)
+    np.testing.assert_array_equal(pos[0], [[1.0, 2.0], [-0.5, 0.0]])
+    np.testing.assert_array_equal(heading, s.psi)
+    ve, vn = ground_velocity(s, w)
+    np.testing.assert_allclose(vel[..., 0], ve / KN, rtol=1e-15)
+    np.testing.assert_allclose(vel[..., 1], vn / KN, rtol=1e-15)
+    np.testing.assert_allclose(sog, np.hypot(ve, vn) / KN, rtol=1e-15)
+    assert pos[0, 0, 0] * NM == s.x[0, 0]
 
 
 def test_rk4_substeps_converge():

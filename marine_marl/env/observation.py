@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 
 from marine_marl.controllers.base import ShipView
@@ -44,11 +45,8 @@ class Observer:
         n = self.n_lines
         block = self.radar_contacts(w) if self._contacts(contacts) else None
         obs = np.empty((w.n_envs, w.n_ships, n + N_OS_STATE + (0 if block is None else block.shape[-1])))
-        obs[..., :n] = w.radar
-        obs[..., n : n + 2] = w.command
-        obs[..., n + 2] = np.degrees(w.heading_error)
-        obs[..., n + 3] = np.minimum(w.d_target, self.cfg.goal_distance_cap_nm)
-        obs[..., n + 4] = w.collided
+        cap = self.cfg.goal_distance_cap_nm
+        _own_observation(w.radar, w.command, w.heading_error, w.d_target, cap, w.collided, obs)
         if block is not None:
             obs[..., n + N_OS_STATE :] = block
         return obs
@@ -172,3 +170,16 @@ class Observer:
             encounter=w.enc_state.encounter,
             observation=self.observe(w, w.view_contacts) if w.learned.any() else None,
         )
+
+
+@numba.njit(cache=True)
+def _own_observation(radar, command, heading_error, d_target, d_cap, collided, obs):
+    """Eq. 15-16 into obs[..., :n_lines + 5], in one pass (a step of a few ships is mostly such plumbing)."""
+    n = radar.shape[2]
+    for b in range(radar.shape[0]):
+        for i in range(radar.shape[1]):
+            obs[b, i, :n] = radar[b, i]
+            obs[b, i, n], obs[b, i, n + 1] = command[b, i, 0], command[b, i, 1]
+            obs[b, i, n + 2] = np.degrees(heading_error[b, i])
+            obs[b, i, n + 3] = np.minimum(d_target[b, i], d_cap)
+            obs[b, i, n + 4] = 1.0 if collided[b, i] else 0.0

@@ -35,11 +35,11 @@ from marine_marl.scenario import Scenario
 from marine_marl.sensing.course import CourseLog
 from marine_marl.sensing.encounter import EncounterReport, EncounterState, assess_encounters
 from marine_marl.sensing.radar import cast_radar
-from marine_marl.sensing.ship_domain import domain_radii
-from marine_marl.units import KN, NM, kn_to_ms, wrap_pi
+from marine_marl.sensing.ship_domain import DomainLines
+from marine_marl.units import NM, kn_to_ms, wrap_pi
 from marine_marl.vessel import load_vessel_type
 from marine_marl.vessel.disturbances import weather_array
-from marine_marl.vessel.dynamics import ShipState, velocity_over_ground, vessel_params
+from marine_marl.vessel.dynamics import ShipState, sensed_motion, vessel_params
 from marine_marl.vessel.dynamics import step as dynamics_step
 
 __all__ = ["Outcome", "StepResult", "World"]
@@ -113,6 +113,7 @@ class World:
         self.is_own[np.arange(B), self.own] = True
 
         self.observer = Observer(cfg, self.bearings, self.max_rudder_deg, self.max_speed_kn)
+        self.domain_lines = DomainLines(cfg.domain, self.bearings)  # Eq. 1 on the radar's lines
 
         # controllers, one per name and settings, each driving the ships that name it
         self.external = self.real & np.array([[s.controller_name == EXTERNAL for s in row] for row in ships])
@@ -310,15 +311,11 @@ class World:
         """What every ship senses after the dynamics: position, velocity, radar, domain, land, encounters (the env's,
         and the course authority's), and the route point it steers for."""
         cfg = self.cfg
-        self.pos = self.state.data[..., :2] / NM  # x, y lead the state row
-        self.heading = self.state.psi.copy()
-        vel = velocity_over_ground(self.state, self.weather)
-        self.vel_kn = vel / KN
-        self.sog_kn = np.hypot(vel[..., 0], vel[..., 1]) / KN
+        self.pos, self.heading, self.vel_kn, self.sog_kn = sensed_motion(self.state, self.weather)
         self.radar, self.radar_hit, self.radar_ship = cast_radar(
             self.grid, self.chart_id, self.pos, self.heading, self.active, cfg.radar, parallel=self._threads
         )
-        self.domain = domain_radii(self.sog_kn, self.length_m, self.bearings, cfg.domain)
+        self.domain = self.domain_lines.radii(self.sog_kn, self.length_m)
         reach = max(2.0 * self.d_collision_nm, cfg.rewards.land_clearance_nm)
         self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active, reach)
         self.course = self.course_log.course(self.heading)

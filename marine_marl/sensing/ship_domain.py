@@ -57,11 +57,24 @@ def domain_radii(speed_kn, length_m, bearings: np.ndarray, cfg: DomainConfig) ->
 
     ``speed_kn`` and ``length_m`` broadcast, e.g. (B, N) each; ``bearings`` is the radar's (n,).
     """
-    v, length, shape = _flat_ships(speed_kn, length_m)
-    bearings = np.asarray(bearings, dtype=np.float64)
-    out = np.empty((len(v), len(bearings)))
-    _domain_kernel(v, length, *_line_tables(cfg, bearings.tobytes()), out)
-    return out.reshape(shape + (len(bearings),))
+    return DomainLines(cfg, bearings).radii(speed_kn, length_m)
+
+
+class DomainLines:
+    """The domain of ``cfg`` along a fixed set of line ``bearings`` (rad, clockwise from the bow): its line tables
+    computed once, its radii per step."""
+
+    def __init__(self, cfg: DomainConfig, bearings: np.ndarray):
+        bearings = np.asarray(bearings, dtype=np.float64)
+        self.n_lines = len(bearings)
+        self._tables = _line_tables(cfg, bearings.tobytes())
+
+    def radii(self, speed_kn, length_m) -> np.ndarray:
+        """r_θi (nm), shape (..., n) for ``speed_kn`` and ``length_m`` broadcast together (``domain_radii``)."""
+        v, length, shape = _flat_ships(speed_kn, length_m)
+        out = np.empty((len(v), self.n_lines))
+        _domain_kernel(v, length, *self._tables, out)
+        return out.reshape(shape + (self.n_lines,))
 
 
 @lru_cache(maxsize=64)

@@ -15,7 +15,7 @@ API (every array is shaped (n_envs, n_ships), SI units; the same compiled kernel
   ships move, the others keep their state (ships out of the episode cost nothing). Same inputs give bit-identical
   outputs.
 - ``ground_velocity(state, weather)``: velocity over ground (east, north), m/s; ``velocity_over_ground`` the same as one
-  (n_envs, n_ships, 2) array.
+  (n_envs, n_ships, 2) array; ``sensed_motion`` it and the position in the sensors' nm and kn, in one pass.
 
 Model, with ν = [u, v, r] relative to the water (a uniform current then enters the kinematics only, exactly, since
 C_RB(ν)ν takes the same form in ν and in ν_r with the origin at the CG: Fossen 2021, ch. 10):
@@ -33,7 +33,7 @@ import numba
 import numpy as np
 from numba import njit
 
-from marine_marl.units import wrap_pi
+from marine_marl.units import KN, NM, wrap_pi
 from marine_marl.vessel.disturbances import (
     N_WEATHER,
     W_CUR_E,
@@ -423,16 +423,42 @@ def ground_velocity(state: ShipState, weather: np.ndarray | None = None) -> tupl
     return v[..., 0], v[..., 1]
 
 
+def sensed_motion(state: ShipState, weather: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What the sensors read of each ship, in their units: position (n_envs, n_ships, 2) nm [east, north], heading
+    (n_envs, n_ships) rad, velocity over ground (n_envs, n_ships, 2) kn and its magnitude (n_envs, n_ships) kn. One
+    compiled pass: a step of a few ships is mostly such plumbing."""
+    shape = state.shape
+    pos, heading, vel, sog = np.empty((*shape, 2)), np.empty(shape), np.empty((*shape, 2)), np.empty(shape)
+    _sensed(state.data, weather, pos, heading, vel, sog)
+    return pos, heading, vel, sog
+
+
+@njit(cache=True, fastmath=FAST)
+def _ship_over_ground(data, weather, current, e, i):
+    psi, u, v = data[e, i, S_PSI], data[e, i, S_U], data[e, i, S_V]
+    sp, cp = np.sin(psi), np.cos(psi)
+    ve, vn = u * sp + v * cp, u * cp - v * sp
+    if current:  # without weather there is nothing to add
+        ve, vn = ve + weather[e, W_CUR_E], vn + weather[e, W_CUR_N]
+    return ve, vn
+
+
 @njit(cache=True, fastmath=FAST)
 def _over_ground(data, weather, current, out):
     for e in range(data.shape[0]):
         for i in range(data.shape[1]):
-            psi, u, v = data[e, i, S_PSI], data[e, i, S_U], data[e, i, S_V]
-            sp, cp = np.sin(psi), np.cos(psi)
-            ve, vn = u * sp + v * cp, u * cp - v * sp
-            if current:  # without weather there is nothing to add
-                ve, vn = ve + weather[e, W_CUR_E], vn + weather[e, W_CUR_N]
-            out[e, i, 0], out[e, i, 1] = ve, vn
+            out[e, i, 0], out[e, i, 1] = _ship_over_ground(data, weather, current, e, i)
+
+
+@njit(cache=True)  # no fastmath: the unit conversions stay exact divisions
+def _sensed(data, weather, pos, heading, vel, sog):
+    for e in range(data.shape[0]):
+        for i in range(data.shape[1]):
+            ve, vn = _ship_over_ground(data, weather, True, e, i)
+            pos[e, i, 0], pos[e, i, 1] = data[e, i, S_X] / NM, data[e, i, S_Y] / NM
+            heading[e, i] = data[e, i, S_PSI]
+            vel[e, i, 0], vel[e, i, 1] = ve / KN, vn / KN
+            sog[e, i] = math.hypot(ve, vn) / KN
 
 
 __all__ = [
@@ -440,6 +466,7 @@ __all__ = [
     "N_PARAMS",
     "ShipState",
     "ground_velocity",
+    "sensed_motion",
     "step",
     "substeps",
     "velocity_over_ground",
