@@ -501,3 +501,19 @@ def test_the_mpe2_comparison_measures_both_paths_in_rounds_and_is_skipped_withou
     monkeypatch.setitem(__import__("sys").modules, "mpe2", None)  # as if not installed
     res = CliRunner().invoke(main, ["bench", "--compare", "mpe2", "--seconds", "0.05", "--rounds", "1"])
     assert res.exit_code == 0 and res.output.startswith("skipped: mpe2 is not installed")
+
+
+def test_the_step_cap_truncates_the_ships_still_sailing_and_keeps_the_others_outcomes():
+    sc = load_scenario(ROOT / "scenarios/table4_nanjing_zhenjiang.yaml").model_copy(update={"max_steps": 4})
+    w = World([sc])
+    w.reset(0)
+    w.active[0, 1] = False  # as if ended before: no ending of her own this step
+    w.outcome[0, 1] = Outcome.GROUNDING
+    for _ in range(3):
+        res = w.step()
+        assert not res.truncated.any()
+    res = w.step()
+    assert res.truncated[0].tolist() == [i != 1 for i in range(len(sc.ships))]
+    assert not res.terminated.any()
+    assert w.outcome[0].tolist() == [Outcome.GROUNDING if i == 1 else Outcome.TIMEOUT for i in range(len(sc.ships))]
+    assert not w.active.any()

@@ -26,9 +26,9 @@ class Outcome:
 
 
 def endings(w: World, was_active: np.ndarray, driven: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(B, N) each: the range to the nearest live other ship (nm; scripted TSs that pass through each other do not
-    count for each other, ``Scenario.ts_pass_through``), and who collided, ran aground and reached the goal this
-    step, in that order of precedence."""
+    """(B, N) each: the range to the nearest obstacle, a live other ship or land (Eq. 18's d, nm; scripted TSs that
+    pass through each other do not count for each other, ``Scenario.ts_pass_through``), and who collided, ran aground
+    and reached the goal this step, in that order of precedence."""
     ghost = w.pass_through_ts & ~driven  # a caller-driven ship is not on a fixed track
     return _endings(w.active, was_active, ghost, w.report.range_nm, w.land_nm, w.d_goal, w.d_collision_nm, w.d_goal_nm)
 
@@ -36,7 +36,7 @@ def endings(w: World, was_active: np.ndarray, driven: np.ndarray) -> tuple[np.nd
 @numba.njit(cache=True)
 def _endings(active, was_active, ghost, range_nm, land_nm, d_goal, d_col, d_goal_nm):
     B, N = active.shape
-    ship_nm = np.empty((B, N))
+    d_obstacle = np.empty((B, N))
     hit, grounded, reached = np.empty((B, N), np.bool_), np.empty((B, N), np.bool_), np.empty((B, N), np.bool_)
     for b in range(B):
         for i in range(N):
@@ -44,11 +44,40 @@ def _endings(active, was_active, ghost, range_nm, land_nm, d_goal, d_col, d_goal
             for j in range(N):
                 if j != i and active[b, j] and not (ghost[b, i] and ghost[b, j]):
                     nearest = min(nearest, range_nm[b, i, j])
-            ship_nm[b, i] = nearest
+            d_obstacle[b, i] = np.minimum(nearest, land_nm[b, i])
             hit[b, i] = was_active[b, i] and nearest <= d_col
             grounded[b, i] = was_active[b, i] and land_nm[b, i] <= d_col and not hit[b, i]
             reached[b, i] = was_active[b, i] and d_goal[b, i] <= d_goal_nm and not (hit[b, i] or grounded[b, i])
-    return ship_nm, hit, grounded, reached
+    return d_obstacle, hit, grounded, reached
+
+
+def settle(
+    outcome: np.ndarray,
+    hit: np.ndarray,
+    grounded: np.ndarray,
+    reached: np.ndarray,
+    was_active: np.ndarray,
+    steps: np.ndarray,
+    max_steps: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(terminated, truncated) (B, N): ended by this step's collision, grounding or goal (``endings``, after the
+    hooks' say), or, still active, by the step cap (``steps`` and ``max_steps`` (B,)); each such ship's ``Outcome``
+    written into ``outcome`` (B, N)."""
+    terminated, truncated = np.empty(outcome.shape, np.bool_), np.empty(outcome.shape, np.bool_)
+    codes = Outcome.COLLISION, Outcome.GROUNDING, Outcome.GOAL, Outcome.TIMEOUT
+    _settle(outcome, hit, grounded, reached, was_active, steps, max_steps, codes, terminated, truncated)
+    return terminated, truncated
+
+
+@numba.njit(cache=True)
+def _settle(outcome, hit, grounded, reached, was_active, steps, max_steps, codes, terminated, truncated):
+    for b in range(outcome.shape[0]):
+        for i in range(outcome.shape[1]):
+            terminated[b, i] = hit[b, i] or grounded[b, i] or reached[b, i]
+            truncated[b, i] = was_active[b, i] and not terminated[b, i] and steps[b] >= max_steps[b]
+            for k, ended in enumerate((hit[b, i], grounded[b, i], reached[b, i], truncated[b, i])):
+                if ended:
+                    outcome[b, i] = codes[k]
 
 
 def new_goals(w: World, reached: np.ndarray) -> None:

@@ -352,9 +352,9 @@ class World:
         """Endings (collision, grounding, goal, step cap), the rewards (Eq. 18-23), the observations, and what the
         hooks make of arrivals and traffic."""
         d_col = self.d_collision_nm
-        ship_nm, hit_ship, grounded, reached = events.endings(self, was_active, driven)
+        d_obstacle, hit_ship, grounded, reached = events.endings(self, was_active, driven)
         rewards = compute_rewards(
-            np.minimum(ship_nm, self.land_nm),
+            d_obstacle,
             self.land_nm,
             self.d_to_go,
             self.prev_d_to_go,
@@ -377,13 +377,10 @@ class World:
             events.new_goals(self, reached)
             self._goal_geometry()
             reached = np.zeros_like(reached)
-        terminated = hit_ship | grounded | reached
-        truncated = was_active & ~terminated & (self.steps[:, None] >= self.max_steps[:, None])
+        terminated, truncated = events.settle(
+            self.outcome, hit_ship, grounded, reached, was_active, self.steps, self.max_steps
+        )
         self.collided = hit_ship | grounded
-        self.outcome[hit_ship] = Outcome.COLLISION
-        self.outcome[grounded] = Outcome.GROUNDING
-        self.outcome[reached] = Outcome.GOAL
-        self.outcome[truncated] = Outcome.TIMEOUT
         obs = self.observations()  # the last observation of an ended ship still shows how it ended
         ended = terminated | truncated
         self.active = (was_active & ~ended) | (self.active & restarted[:, None])
