@@ -48,7 +48,13 @@ class DDPGConfig(BaseModel):
         ge=1,
         description="Gradient updates per iteration: 16 x 256 samples, each transition replayed about 4 times.",
     )
-    threads: int = Field(2, ge=1, description="torch.set_num_threads.")
+    threads: int = Field(
+        2,
+        ge=1,
+        description="torch.set_num_threads. The env's kernels take numba's threads (NUMBA_NUM_THREADS, every core by "
+        "default): two runs side by side on two cores want 1 here and NUMBA_NUM_THREADS=1 each, or their threads "
+        'wait on each other (docs/experiments.md, "Every ship learning").',
+    )
 
 
 class Actor(nn.Module):

@@ -94,7 +94,13 @@ class PPOConfig(BaseModel):
     )
     vf_coef: float = Field(0.5, description="Weight of the value loss.")
     max_grad_norm: float = Field(0.5, gt=0.0, description="Gradients are clipped to this global norm.")
-    threads: int = Field(2, ge=1, description="torch.set_num_threads.")
+    threads: int = Field(
+        2,
+        ge=1,
+        description="torch.set_num_threads. The env's kernels take numba's threads (NUMBA_NUM_THREADS, every core by "
+        "default): two runs side by side on two cores want 1 here and NUMBA_NUM_THREADS=1 each, or their threads "
+        'wait on each other (docs/experiments.md, "Every ship learning").',
+    )
 
     @field_validator("lr_anneal_steps")
     @classmethod
