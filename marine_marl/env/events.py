@@ -75,9 +75,14 @@ def _settle(outcome, hit, grounded, reached, was_active, steps, max_steps, codes
         for i in range(outcome.shape[1]):
             terminated[b, i] = hit[b, i] or grounded[b, i] or reached[b, i]
             truncated[b, i] = was_active[b, i] and not terminated[b, i] and steps[b] >= max_steps[b]
-            for k, ended in enumerate((hit[b, i], grounded[b, i], reached[b, i], truncated[b, i])):
-                if ended:
-                    outcome[b, i] = codes[k]
+            if hit[b, i]:
+                outcome[b, i] = codes[0]
+            elif grounded[b, i]:
+                outcome[b, i] = codes[1]
+            elif reached[b, i]:
+                outcome[b, i] = codes[2]
+            elif truncated[b, i]:
+                outcome[b, i] = codes[3]
 
 
 def new_goals(w: World, reached: np.ndarray) -> None:
