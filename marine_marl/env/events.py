@@ -29,13 +29,23 @@ def endings(w: World, was_active: np.ndarray, driven: np.ndarray) -> tuple[np.nd
     """(B, N) each: the range to the nearest obstacle, a live other ship or land (Eq. 18's d, nm; scripted TSs that
     pass through each other do not count for each other, ``Scenario.ts_pass_through``), and who collided, ran aground
     and reached the goal this step, in that order of precedence."""
-    ghost = w.pass_through_ts & ~driven  # a caller-driven ship is not on a fixed track
-    return _endings(w.active, was_active, ghost, w.report.range_nm, w.land_nm, w.d_goal, w.d_collision_nm, w.d_goal_nm)
+    return _endings(
+        w.active,
+        was_active,
+        w.pass_through_ts,
+        driven,
+        w.report.range_nm,
+        w.land_nm,
+        w.d_goal,
+        w.d_collision_nm,
+        w.d_goal_nm,
+    )
 
 
 @numba.njit(cache=True)
-def _endings(active, was_active, ghost, range_nm, land_nm, d_goal, d_col, d_goal_nm):
+def _endings(active, was_active, pass_through, driven, range_nm, land_nm, d_goal, d_col, d_goal_nm):
     B, N = active.shape
+    ghost = pass_through & ~driven  # a caller-driven ship is not on a fixed track
     d_obstacle = np.empty((B, N))
     hit, grounded, reached = np.empty((B, N), np.bool_), np.empty((B, N), np.bool_), np.empty((B, N), np.bool_)
     for b in range(B):

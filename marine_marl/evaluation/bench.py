@@ -110,16 +110,21 @@ def _env_row(case, agent_steps_per_s, target, **extra) -> dict:
 
 def _parallel_stepper(env, seed: int = 0):
     """One step of a PettingZoo ParallelEnv with uniform random actions in each agent's box (reset when every agent
-    has ended), and a counter of the agent-steps made: the same harness for this project's env and a reference."""
+    has ended), and a counter of the agent-steps made: the same harness for this project's env and a reference. All
+    agents' actions are drawn in one call: ``Generator.uniform`` per agent, with array bounds, costs about 25 µs, a
+    large share of a step of either env."""
     rng = np.random.default_rng(seed)
-    boxes = {a: (env.action_space(a).low, env.action_space(a).high) for a in env.possible_agents}
+    row = {a: k for k, a in enumerate(env.possible_agents)}
+    low = np.stack([env.action_space(a).low for a in env.possible_agents]).astype(np.float32)
+    span = np.stack([env.action_space(a).high for a in env.possible_agents]).astype(np.float32) - low
     env.reset(seed=seed)
     count = [0]
 
     def parallel_step():
         if not env.agents:
             env.reset(seed=seed)
-        actions = {a: rng.uniform(*boxes[a]).astype(np.float32) for a in env.agents}
+        draw = low + span * rng.random(low.shape, np.float32)  # every agent's, the live ones taken
+        actions = {a: draw[row[a]] for a in env.agents}
         env.step(actions)
         count[0] += len(actions)
 

@@ -120,10 +120,9 @@ def compute_rewards(
     beta = cfg.beta * (NM if cfg.guided_distance_unit == "m" else 1.0)  # Eq. 19 with d in the chosen unit
     out = np.empty((6,) + np.shape(d_to_go_nm))
     _reward_kernel(
-        *(
-            np.ascontiguousarray(a, f64)
-            for a in (d_obstacle_nm, land_nm, d_to_go_nm, prev_d_to_go_nm, steps, radar_nm, domain_radii)
-        ),
+        *[np.ascontiguousarray(a, f64) for a in (d_obstacle_nm, land_nm, d_to_go_nm, prev_d_to_go_nm)],
+        np.ascontiguousarray(steps, np.int64),
+        *[np.ascontiguousarray(a, f64) for a in (radar_nm, domain_radii)],
         np.ascontiguousarray(compliance, np.int8),
         np.ascontiguousarray(active, np.bool_),
         np.ascontiguousarray(heading_error, f64),

@@ -214,13 +214,13 @@ def _thrust_limit(static, power, au):
     return power / au if au * static > power else static
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, inline="always")
 def _servo(delta, cmd, max_move):
     # rate-limited steering gear: moves toward the command at the rate limit, then holds
     return delta + min(max(cmd - delta, -max_move), max_move)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, inline="always")  # inlined: a call per stage cost ~10 % of the step
 def _rhs(s, sd, cd, u_cmd, t, q, w, wave_acc, wave_drift, out):
     """ṡ for the ODE part s = [x, y, ψ, u, v, r, speed_int] at rudder angle δ (sd, cd = sin δ, cos δ), time t."""
     px, py, psi, u, v, r, z = s[0], s[1], s[2], s[3], s[4], s[5], s[6]
