@@ -57,9 +57,10 @@ def authorised_speed(
     unless a TS is in its domain."""
     if cfg.free_speed_kn is None:
         return speed
-    out = np.empty(np.shape(speed))
+    speed = np.ascontiguousarray(speed, np.float64)
+    out = np.empty(speed.shape)
     _authorise(
-        np.ascontiguousarray(speed, np.float64),
+        speed,
         np.ascontiguousarray(held_kn, np.float64),
         np.ascontiguousarray(ships, np.bool_),
         report.in_danger,

@@ -118,7 +118,8 @@ def compute_rewards(
     (B, N), if given, is taken off Eq. 20's term (the course authority's ``override_penalty``)."""
     f64 = np.float64
     beta = cfg.beta * (NM if cfg.guided_distance_unit == "m" else 1.0)  # Eq. 19 with d in the chosen unit
-    out = np.empty((6,) + np.shape(d_to_go_nm))
+    shape = np.shape(d_to_go_nm)
+    out = np.empty((6, *shape))
     _reward_kernel(
         *[np.ascontiguousarray(a, f64) for a in (d_obstacle_nm, land_nm, d_to_go_nm, prev_d_to_go_nm)],
         np.ascontiguousarray(steps, np.int64),
@@ -126,7 +127,7 @@ def compute_rewards(
         np.ascontiguousarray(compliance, np.int8),
         np.ascontiguousarray(active, np.bool_),
         np.ascontiguousarray(heading_error, f64),
-        np.zeros(np.shape(d_to_go_nm)) if charge is None else np.ascontiguousarray(charge, f64),
+        np.zeros(shape) if charge is None else np.ascontiguousarray(charge, f64),
         cfg.r_collision,
         cfg.r_goal,
         d_collision_nm,
