@@ -281,7 +281,7 @@ class World:
             learned = scripted & self.learned
             if np.count_nonzero(learned):  # §3.3.2 holds for trained policies too
                 command[..., 1] = self._authorised_speed(command[..., 1], learned)
-        steered = (scripted & self.learned) if self.cfg.transit_autopilot else np.zeros_like(driven)
+        steered = (scripted & self.learned) if self.cfg.transit_autopilot else np.zeros(self.real.shape, bool)
         learning = self.cfg.transit_autopilot_learning
         if learning != "off":
             steered = steered | driven
