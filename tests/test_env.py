@@ -351,6 +351,27 @@ def test_env_benchmark_reports_both_paths():
     assert all(r["agent_steps_per_s"] > 0 and r["target"] in (10_000, 100_000) for r in rows)
 
 
+def test_the_benchmark_harness_gives_every_live_agent_an_action_in_its_box_and_counts_them():
+    from marine_marl.evaluation.bench import _env_scenario, _parallel_stepper
+
+    env = marine_marl.parallel_env(_env_scenario())
+    seen, step = [], env.step
+
+    def recording_step(actions):
+        seen.append((list(env.agents), actions))
+        return step(actions)
+
+    env.step = recording_step
+    parallel_step, count = _parallel_stepper(env)
+    for _ in range(60):
+        parallel_step()
+    assert count[0] == sum(len(actions) for _, actions in seen) > 0
+    for live, actions in seen:
+        assert list(actions) == live
+        assert all(env.action_space(a).contains(act) for a, act in actions.items())
+    assert len({tuple(np.round(act, 3)) for _, actions in seen for act in actions.values()}) > 100  # drawn afresh
+
+
 def test_env_config_file_is_read_and_its_errors_are_located(tmp_path):
     from marine_marl.env.config import read_env_config
 
