@@ -378,7 +378,8 @@ def test_state_reset():
     assert (state.encounter[1] == Encounter.HEAD_ON).all()
 
 
-def test_batched_equals_one_env_at_a_time():
+@pytest.mark.parametrize("parallel", [False, True])
+def test_batched_equals_one_env_at_a_time(parallel):
     rng = np.random.default_rng(7)
     B, N = 6, 5
     pos = rng.uniform(-2, 2, (B, N, 2))
@@ -389,7 +390,7 @@ def test_batched_equals_one_env_at_a_time():
     radii = domain_radii(speed, 7.0, BEARINGS, DomainConfig())
     states = [EncounterState.zeros(B, N)] + [EncounterState.zeros(1, N) for _ in range(B)]
     for _ in range(3):
-        full = assess_encounters(pos, vel, heading, active, radii, states[0], CFG, AREA)
+        full = assess_encounters(pos, vel, heading, active, radii, states[0], CFG, AREA, parallel=parallel)
         for b in range(B):
             s = slice(b, b + 1)
             one = assess_encounters(pos[s], vel[s], heading[s], active[s], radii[s], states[b + 1], CFG, AREA)

@@ -111,8 +111,8 @@ class EnvConfig(BaseModel):
     threads_min_envs: int = Field(
         32,
         ge=1,
-        description="Batches of at least this many environments spread physics "
-        "and radar over numba's threads (same numbers either way).",
+        description="Batches of at least this many environments spread physics, "
+        "radar and encounters over numba's threads (same numbers either way).",
     )
 
     @model_validator(mode="after")

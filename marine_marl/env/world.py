@@ -329,6 +329,7 @@ class World:
             cfg.encounter,
             cfg.action_area,
             out=self.report,
+            parallel=self._threads,
         )
         if self.route.shape[2] > 1:
             self.route_idx, self.leg_start = route.advance(

@@ -210,19 +210,21 @@ def assess_encounters(
     cfg: EncounterConfig,
     action_area: ActionAreaConfig,
     out: EncounterReport | None = None,
+    parallel: bool = False,
 ) -> EncounterReport:
     """Assess every pair and advance ``state`` by one step.
 
     ``pos`` (B, N, 2) nm; ``vel`` (B, N, 2) kn over ground, x east, y north; ``heading`` (B, N) compass rad, the
     course each ship is judged by (the World passes her mean heading over ``course_window_s``);
     ``active`` (B, N) bool; ``domain_radii`` (B, N, n) nm, each ship's domain on the radar bearings
-    (``ship_domain.domain_radii``).
+    (``ship_domain.domain_radii``). ``parallel`` spreads the envs over numba's threads (worth it for large batches;
+    results are identical).
     """
     B, N = pos.shape[:2]
     out = EncounterReport.empty(B, N) if out is None else out
     deg = np.pi / 180.0
     f64 = np.float64
-    _encounter_kernel(
+    (_encounter_parallel if parallel else _encounter_serial)(
         np.ascontiguousarray(pos, f64),
         np.ascontiguousarray(vel, f64),
         np.ascontiguousarray(heading, f64),
@@ -326,7 +328,21 @@ def _held_cpa(rx, ry, vel_ts, heading0, speed0, still_kn):
 
 
 @numba.njit(cache=True)
-def _encounter_kernel(
+def _encounter_serial(*args):
+    for b in range(args[0].shape[0]):
+        _encounter_env(b, *args)
+
+
+@numba.njit(cache=True, parallel=True)
+def _encounter_parallel(*args):
+    # environments are independent, so threads change nothing in the result
+    for b in numba.prange(args[0].shape[0]):
+        _encounter_env(b, *args)
+
+
+@numba.njit(cache=True)
+def _encounter_env(
+    b,
     pos,
     vel,
     heading,
@@ -367,83 +383,82 @@ def _encounter_kernel(
     multi,
     in_danger,
 ):
-    B, N = pos.shape[0], pos.shape[1]
-    for b in range(B):
-        for i in range(N):
-            count = 0
-            any_danger = False
-            speed_i = np.sqrt(vel[b, i, 0] ** 2 + vel[b, i, 1] ** 2)
-            for j in range(N):
-                if j == i:
-                    rng[b, i, j] = rel_bearing[b, i, j] = course_diff[b, i, j] = dcpa[b, i, j] = 0.0
-                    tcpa[b, i, j] = r_action[b, i, j] = r_domain[b, i, j] = 0.0
-                    in_area[b, i, j] = danger[b, i, j] = False
-                    situation[b, i, j] = st_enc[b, i, j] = Encounter.NONE
-                    compliance[b, i, j] = Compliance.NOT_APPLICABLE
-                    continue
-                rx, ry = pos[b, j, 0] - pos[b, i, 0], pos[b, j, 1] - pos[b, i, 1]
-                wx, wy = vel[b, j, 0] - vel[b, i, 0], vel[b, j, 1] - vel[b, i, 1]
-                d = np.sqrt(rx * rx + ry * ry)
-                w2 = wx * wx + wy * wy
-                t_h = -(rx * wx + ry * wy) / w2 if w2 > still_kn * still_kn else 0.0  # hours
-                cx, cy = rx + wx * t_h, ry + wy * t_h  # TS relative to the observer at the CPA
-                bearing = np.arctan2(rx, ry)
-                beta_ts = _wrap(bearing - heading[b, i])
-                beta_os = _wrap(bearing + np.pi - heading[b, j])
-                rng[b, i, j] = d
-                rel_bearing[b, i, j] = beta_ts
-                course_diff[b, i, j] = _wrap(heading[b, j] - heading[b, i])
-                dcpa[b, i, j] = np.sqrt(cx * cx + cy * cy)
-                tcpa[b, i, j] = t_h * 3600.0
-                r_action[b, i, j] = d_f + nm_per_kn * np.sqrt(w2)
-                r_domain[b, i, j] = _polygon_radius(domain_radii[b, i], beta_ts)
-                both = active[b, i] and active[b, j]
-                inside = both and d < r_action[b, i, j]
-                close = both and d <= r_domain[b, i, j]
-                in_area[b, i, j] = inside
-                danger[b, i, j] = close
-                geo = classify_situation(beta_ts, beta_os, t_h > 0.0, head_on, abaft)
-                situation[b, i, j] = geo
-                if at_risk:  # the type of the risk's onset, held until past and clear or a ship's end
-                    if not both or (t_h <= 0.0 and d >= clear_nm):
-                        st_onset[b, i, j] = Encounter.NONE
-                    elif st_onset[b, i, j] == Encounter.NONE and 0.0 < t_h <= risk_h and dcpa[b, i, j] < safe_cpa:
-                        st_onset[b, i, j] = geo
-                # The CPA that frees her, and its time: of the present motion, or of the held one (risk_motion).
-                d_risk, t_risk = dcpa[b, i, j], t_h
-                if held_risk and st_enc[b, i, j] != Encounter.NONE:
-                    d_risk, t_risk = _held_cpa(rx, ry, vel[b, j], st_heading[b, i, j], st_speed[b, i, j], still_kn)
-                # Hold the encounter from entry to the action area until the TS leaves it or the pair stops closing.
-                if not inside or t_risk <= 0.0:
-                    st_enc[b, i, j] = Encounter.NONE
-                elif st_enc[b, i, j] == Encounter.NONE and geo != Encounter.NONE:
-                    st_enc[b, i, j] = geo
-                    if at_risk and st_onset[b, i, j] != Encounter.NONE:
-                        st_enc[b, i, j] = st_onset[b, i, j]
-                    st_heading[b, i, j] = heading[b, i]
-                    st_speed[b, i, j] = speed_i
-                if not inside:
-                    compliance[b, i, j] = Compliance.NOT_APPLICABLE
-                elif close:
-                    compliance[b, i, j] = Compliance.IMMEDIATE_DANGER
-                else:
-                    # At the CPA, is the observer in front of the TS's beam? (-c is the observer relative to the TS.)
-                    passes_ahead = -(cx * np.sin(heading[b, j]) + cy * np.cos(heading[b, j])) > 0.0
-                    ok = d_risk >= safe_cpa or _rule_holds(
-                        st_enc[b, i, j],
-                        _wrap(heading[b, i] - st_heading[b, i, j]),
-                        speed_i,
-                        st_speed[b, i, j],
-                        passes_ahead,
-                        alteration,
-                        slow_frac,
-                        hold_course,
-                        hold_speed,
-                        t_risk * 3600.0 <= late_s,
-                    )
-                    compliance[b, i, j] = Compliance.COMPLIANT if ok else Compliance.VIOLATION
-                count += inside
-                any_danger |= close
-            n_in_area[b, i] = count
-            multi[b, i] = count >= multi_min
-            in_danger[b, i] = any_danger
+    N = pos.shape[1]
+    for i in range(N):
+        count = 0
+        any_danger = False
+        speed_i = np.sqrt(vel[b, i, 0] ** 2 + vel[b, i, 1] ** 2)
+        for j in range(N):
+            if j == i:
+                rng[b, i, j] = rel_bearing[b, i, j] = course_diff[b, i, j] = dcpa[b, i, j] = 0.0
+                tcpa[b, i, j] = r_action[b, i, j] = r_domain[b, i, j] = 0.0
+                in_area[b, i, j] = danger[b, i, j] = False
+                situation[b, i, j] = st_enc[b, i, j] = Encounter.NONE
+                compliance[b, i, j] = Compliance.NOT_APPLICABLE
+                continue
+            rx, ry = pos[b, j, 0] - pos[b, i, 0], pos[b, j, 1] - pos[b, i, 1]
+            wx, wy = vel[b, j, 0] - vel[b, i, 0], vel[b, j, 1] - vel[b, i, 1]
+            d = np.sqrt(rx * rx + ry * ry)
+            w2 = wx * wx + wy * wy
+            t_h = -(rx * wx + ry * wy) / w2 if w2 > still_kn * still_kn else 0.0  # hours
+            cx, cy = rx + wx * t_h, ry + wy * t_h  # TS relative to the observer at the CPA
+            bearing = np.arctan2(rx, ry)
+            beta_ts = _wrap(bearing - heading[b, i])
+            beta_os = _wrap(bearing + np.pi - heading[b, j])
+            rng[b, i, j] = d
+            rel_bearing[b, i, j] = beta_ts
+            course_diff[b, i, j] = _wrap(heading[b, j] - heading[b, i])
+            dcpa[b, i, j] = np.sqrt(cx * cx + cy * cy)
+            tcpa[b, i, j] = t_h * 3600.0
+            r_action[b, i, j] = d_f + nm_per_kn * np.sqrt(w2)
+            r_domain[b, i, j] = _polygon_radius(domain_radii[b, i], beta_ts)
+            both = active[b, i] and active[b, j]
+            inside = both and d < r_action[b, i, j]
+            close = both and d <= r_domain[b, i, j]
+            in_area[b, i, j] = inside
+            danger[b, i, j] = close
+            geo = classify_situation(beta_ts, beta_os, t_h > 0.0, head_on, abaft)
+            situation[b, i, j] = geo
+            if at_risk:  # the type of the risk's onset, held until past and clear or a ship's end
+                if not both or (t_h <= 0.0 and d >= clear_nm):
+                    st_onset[b, i, j] = Encounter.NONE
+                elif st_onset[b, i, j] == Encounter.NONE and 0.0 < t_h <= risk_h and dcpa[b, i, j] < safe_cpa:
+                    st_onset[b, i, j] = geo
+            # The CPA that frees her, and its time: of the present motion, or of the held one (risk_motion).
+            d_risk, t_risk = dcpa[b, i, j], t_h
+            if held_risk and st_enc[b, i, j] != Encounter.NONE:
+                d_risk, t_risk = _held_cpa(rx, ry, vel[b, j], st_heading[b, i, j], st_speed[b, i, j], still_kn)
+            # Hold the encounter from entry to the action area until the TS leaves it or the pair stops closing.
+            if not inside or t_risk <= 0.0:
+                st_enc[b, i, j] = Encounter.NONE
+            elif st_enc[b, i, j] == Encounter.NONE and geo != Encounter.NONE:
+                st_enc[b, i, j] = geo
+                if at_risk and st_onset[b, i, j] != Encounter.NONE:
+                    st_enc[b, i, j] = st_onset[b, i, j]
+                st_heading[b, i, j] = heading[b, i]
+                st_speed[b, i, j] = speed_i
+            if not inside:
+                compliance[b, i, j] = Compliance.NOT_APPLICABLE
+            elif close:
+                compliance[b, i, j] = Compliance.IMMEDIATE_DANGER
+            else:
+                # At the CPA, is the observer in front of the TS's beam? (-c is the observer relative to the TS.)
+                passes_ahead = -(cx * np.sin(heading[b, j]) + cy * np.cos(heading[b, j])) > 0.0
+                ok = d_risk >= safe_cpa or _rule_holds(
+                    st_enc[b, i, j],
+                    _wrap(heading[b, i] - st_heading[b, i, j]),
+                    speed_i,
+                    st_speed[b, i, j],
+                    passes_ahead,
+                    alteration,
+                    slow_frac,
+                    hold_course,
+                    hold_speed,
+                    t_risk * 3600.0 <= late_s,
+                )
+                compliance[b, i, j] = Compliance.COMPLIANT if ok else Compliance.VIOLATION
+            count += inside
+            any_danger |= close
+        n_in_area[b, i] = count
+        multi[b, i] = count >= multi_min
+        in_danger[b, i] = any_danger
