@@ -112,7 +112,7 @@ def _parallel_stepper(env, seed: int = 0):
     """One step of a PettingZoo ParallelEnv with uniform random actions in each agent's box (reset when every agent
     has ended), and a counter of the agent-steps made: the same harness for this project's env and a reference. All
     agents' actions are drawn in one call: ``Generator.uniform`` per agent, with array bounds, costs about 25 µs, a
-    large share of a step of either env."""
+    fifth of one of this env's agent-steps."""
     rng = np.random.default_rng(seed)
     row = {a: k for k, a in enumerate(env.possible_agents)}
     low = np.stack([env.action_space(a).low for a in env.possible_agents]).astype(np.float32)
