@@ -8,7 +8,8 @@ ratios (docs/experiments.md, "Throughput of the env and of training"):
 
 Cases: ``parallel``, the ParallelEnv of the Table 4 scenario with fixed actions and all five ships live (µs a step);
 ``dynamics``, the ship dynamics of those five ships, Table 2's weather (µs a step); ``batched``, the batched core of
-256 such envs with random actions and autoreset (ms a step).
+256 such envs with random actions and autoreset (ms a step); ``training``, the default training waters (256 envs,
+2-6 TSs) with random actions for the ships a learner drives (ms a step).
 """
 
 from __future__ import annotations
@@ -57,6 +58,20 @@ def block_timer(case: str):
                 step(state, params, rudder, speed, 0.0, 5.0, weather)
             return (time.perf_counter() - t0) / 40 * 1e6
 
+    elif case == "training":
+        from marine_marl.env.training import TrainingWatersConfig, training_env
+
+        w = training_env(TrainingWatersConfig(), 0).world
+        w.reset(0)
+        rng = np.random.default_rng(0)
+        high = np.stack([w.max_rudder_deg, w.max_speed_kn], axis=-1)
+
+        def block():
+            t0 = time.perf_counter()
+            for _ in range(5):
+                w.step(rng.uniform(high * [-1.0, 0.0], high), (w.is_own | w.external) & w.active, autoreset=True)
+            return (time.perf_counter() - t0) / 5 * 1e3
+
     else:
         from marine_marl.evaluation.bench import _batched_stepper
 
@@ -83,7 +98,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("tree_a", type=Path)
     p.add_argument("tree_b", type=Path)
-    p.add_argument("--case", choices=("parallel", "dynamics", "batched"), default="parallel")
+    p.add_argument("--case", choices=("parallel", "dynamics", "batched", "training"), default="parallel")
     p.add_argument("--rounds", type=int, default=200)
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -111,7 +126,7 @@ def main() -> None:
         proc.stdin.close()
         proc.wait()
     a, b = np.array(times[0]), np.array(times[1])
-    unit = "ms" if args.case == "batched" else "µs"
+    unit = "ms" if args.case in ("batched", "training") else "µs"
     print(
         f"{args.case}: {trees[0]} {np.median(a):.1f} {unit}, {trees[1]} {np.median(b):.1f} {unit}; "
         f"A/B median of the rounds' ratios {np.median(a / b):.3f} ({args.rounds} rounds)"
