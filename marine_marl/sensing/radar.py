@@ -162,7 +162,8 @@ def walk_ray(grid, k, gx, gy, ox, oy, dx, dy, t_max):
     next_x = next_y = 0.0
     while True:
         if enter:
-            px, py = gx + t * dx / c, gy + t * dy / c
+            # at the ray's origin px, py = gx, gy exactly: two divisions spared on every ray
+            px, py = (gx + t * dx / c, gy + t * dy / c) if t != 0.0 else (gx, gy)
             ix, iy = min(max(int(np.floor(px)), 0), nxk - 1), min(max(int(np.floor(py)), 0), nyk - 1)
             next_x = t + ((ix + 1 - px) if dx > 0.0 else (px - ix)) * per_x
             next_y = t + ((iy + 1 - py) if dy > 0.0 else (py - iy)) * per_y
