@@ -538,3 +538,58 @@ def test_the_step_cap_truncates_the_ships_still_sailing_and_keeps_the_others_out
     assert not res.terminated.any()
     assert w.outcome[0].tolist() == [Outcome.GROUNDING if i == 1 else Outcome.TIMEOUT for i in range(len(sc.ships))]
     assert not w.active.any()
+
+
+@pytest.mark.parametrize("threads", [False, True])
+@pytest.mark.parametrize("course_window_s", [0.0, 20.0])
+def test_the_sense_pass_gives_the_numbers_of_each_modules_own_function(threads, course_window_s):
+    import copy
+
+    from marine_marl.env import route
+    from marine_marl.env.sense import sense
+    from marine_marl.sensing.encounter import assess_encounters
+    from marine_marl.sensing.radar import cast_radar
+    from marine_marl.vessel.dynamics import sensed_motion
+
+    names = ("table4_nanjing_zhenjiang.yaml", "table5_quanzhou.yaml", "table3_head_on.yaml")
+    cfg = env_config(threads_min_envs=1 if threads else 1000, encounter={"course_window_s": course_window_s})
+    w = World([load_scenario(ROOT / "scenarios" / n) for n in names], cfg)
+    w.reset(3)
+    rng = np.random.default_rng(0)
+    high = np.stack([w.max_rudder_deg, w.max_speed_kn], axis=-1)
+    for _ in range(25):
+        w.step(rng.uniform(high * [-1.0, 0.0], high), w.active.copy())
+    log, enc_state = copy.deepcopy(w.course_log), copy.deepcopy(w.enc_state)
+    sense(w)
+
+    pos, heading, vel, sog = sensed_motion(w.state, w.weather)
+    radar, hit, ship = cast_radar(w.grid, w.chart_id, pos, heading, w.active, cfg.radar)
+    domain = w.domain_lines.radii(sog, w.length_m)
+    reach = max(2.0 * w.d_collision_nm, cfg.rewards.land_clearance_nm)
+    land = w.grid.nearest_distance(w.chart_id, pos, w.active, reach)
+    course = log.course(heading)
+    report = assess_encounters(pos, vel, course, w.active, domain, enc_state, cfg.encounter, cfg.action_area)
+    goal = route.GoalGeometry.of(pos, heading, w.goal, w.route, w.route_idx)
+    assert (hit == 1).any() and (hit == 2).any() and report.in_action_area.any()  # land and ships in sight
+    want = {"pos": pos, "heading": heading, "vel_kn": vel, "sog_kn": sog, "radar": radar, "radar_hit": hit}
+    want |= {"radar_ship": ship, "domain": domain, "land_nm": land, "course": course, "d_goal": goal.d_goal}
+    want |= {"d_target": goal.d_target, "d_to_go": goal.d_to_go, "heading_error": goal.heading_error}
+    for name, value in want.items():
+        assert np.array_equal(getattr(w, name), value), name
+    for name in ("range_nm", "tcpa_s", "domain_radius_nm", "compliance", "n_in_action_area", "in_danger"):
+        assert np.array_equal(getattr(w.report, name), getattr(report, name)), name
+    assert np.array_equal(w.enc_state.encounter, enc_state.encounter)
+    assert np.array_equal(w.course_log.log, log.log)
+
+
+def test_the_sense_pass_hashes_the_source_of_every_kernel_it_calls():
+    # numba's cache checks only the pass's own file; a kernel of a module outside the hash would go stale in it
+    from numba.core.registry import CPUDispatcher
+
+    from marine_marl.env import sense
+
+    called = {v.py_func.__module__ for v in vars(sense).values() if isinstance(v, CPUDispatcher)}
+    assert len(called) >= 7 and called - {sense.__name__} <= {m.__name__ for m in sense.KERNEL_MODULES}
+    stamp = sense._sources_hash()
+    for kernel in (sense._sense_serial, sense._sense_parallel):
+        assert [c.cell_contents for c in kernel.py_func.__closure__] == [stamp]

@@ -79,25 +79,29 @@ class GoalGeometry:
 
 @numba.njit(cache=True)
 def _goal_kernel(pos, heading, goal, route, route_idx, out):
-    """out[0..3] = d_goal, d_target, d_to_go, heading_error; without waypoints (K = 1) the route point is the goal."""
-    K = route.shape[2]
     for b in range(pos.shape[0]):
-        for i in range(pos.shape[1]):
-            px, py = pos[b, i, 0], pos[b, i, 1]
-            dx, dy = goal[b, i, 0] - px, goal[b, i, 1] - py
-            d_goal = d_target = d_to_go = np.hypot(dx, dy)
-            if K > 1:  # a waypoint stands in for the goal until it is passed
-                k = route_idx[b, i]
-                dx, dy = route[b, i, k, 0] - px, route[b, i, k, 1] - py
-                d_target = np.hypot(dx, dy)
-                beyond = 0.0  # the route's length from point k to the goal, summed from the goal back
-                for j in range(K - 2, k - 1, -1):
-                    beyond += np.hypot(
-                        route[b, i, j + 1, 0] - route[b, i, j, 0], route[b, i, j + 1, 1] - route[b, i, j, 1]
-                    )
-                d_to_go = d_target + beyond
-            out[0, b, i], out[1, b, i], out[2, b, i] = d_goal, d_target, d_to_go
-            out[3, b, i] = _wrap_pi(np.arctan2(dx, dy) - heading[b, i])
+        goal_env(b, pos, heading, goal, route, route_idx, out)
+
+
+@numba.njit(cache=True)
+def goal_env(b, pos, heading, goal, route, route_idx, out):
+    """out[0..3, b] = d_goal, d_target, d_to_go, heading_error of env ``b``'s ships; without waypoints (K = 1) the
+    route point is the goal (a compiled pass calls it per env)."""
+    K = route.shape[2]
+    for i in range(pos.shape[1]):
+        px, py = pos[b, i, 0], pos[b, i, 1]
+        dx, dy = goal[b, i, 0] - px, goal[b, i, 1] - py
+        d_goal = d_target = d_to_go = np.hypot(dx, dy)
+        if K > 1:  # a waypoint stands in for the goal until it is passed
+            k = route_idx[b, i]
+            dx, dy = route[b, i, k, 0] - px, route[b, i, k, 1] - py
+            d_target = np.hypot(dx, dy)
+            beyond = 0.0  # the route's length from point k to the goal, summed from the goal back
+            for j in range(K - 2, k - 1, -1):
+                beyond += np.hypot(route[b, i, j + 1, 0] - route[b, i, j, 0], route[b, i, j + 1, 1] - route[b, i, j, 1])
+            d_to_go = d_target + beyond
+        out[0, b, i], out[1, b, i], out[2, b, i] = d_goal, d_target, d_to_go
+        out[3, b, i] = _wrap_pi(np.arctan2(dx, dy) - heading[b, i])
 
 
 _wrap_pi = numba.njit(cache=True)(wrap_pi)

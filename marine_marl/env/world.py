@@ -27,19 +27,19 @@ from marine_marl.env.course_authority import CourseAuthority
 from marine_marl.env.events import Outcome
 from marine_marl.env.hooks import WorldHooks
 from marine_marl.env.observation import Observer
+from marine_marl.env.sense import sense
 from marine_marl.errors import InputError
 from marine_marl.geo.segment_index import SegmentGrid
 from marine_marl.layout import Layout
 from marine_marl.rewards.terms import RewardTerms, compute_rewards
 from marine_marl.scenario import Scenario
 from marine_marl.sensing.course import CourseLog
-from marine_marl.sensing.encounter import EncounterReport, EncounterState, assess_encounters
-from marine_marl.sensing.radar import cast_radar
+from marine_marl.sensing.encounter import EncounterReport, EncounterState
 from marine_marl.sensing.ship_domain import DomainLines
 from marine_marl.units import NM, kn_to_ms, wrap_pi
 from marine_marl.vessel import load_vessel_type
 from marine_marl.vessel.disturbances import weather_array
-from marine_marl.vessel.dynamics import ShipState, sensed_motion, vessel_params
+from marine_marl.vessel.dynamics import ShipState, vessel_params
 from marine_marl.vessel.dynamics import step as dynamics_step
 
 __all__ = ["Outcome", "StepResult", "World"]
@@ -309,28 +309,8 @@ class World:
 
     def _sense(self) -> None:
         """What every ship senses after the dynamics: position, velocity, radar, domain, land, encounters (the env's,
-        and the course authority's), and the route point it steers for."""
-        cfg = self.cfg
-        self.pos, self.heading, self.vel_kn, self.sog_kn = sensed_motion(self.state, self.weather)
-        self.radar, self.radar_hit, self.radar_ship = cast_radar(
-            self.grid, self.chart_id, self.pos, self.heading, self.active, cfg.radar, parallel=self._threads
-        )
-        self.domain = self.domain_lines.radii(self.sog_kn, self.length_m)
-        reach = max(2.0 * self.d_collision_nm, cfg.rewards.land_clearance_nm)
-        self.land_nm = self.grid.nearest_distance(self.chart_id, self.pos, self.active, reach)
-        self.course = self.course_log.course(self.heading)
-        assess_encounters(
-            self.pos,
-            self.vel_kn,
-            self.course,
-            self.active,
-            self.domain,
-            self.enc_state,
-            cfg.encounter,
-            cfg.action_area,
-            out=self.report,
-            parallel=self._threads,
-        )
+        and the course authority's), and the route point it steers for (``sense``, one compiled pass)."""
+        sense(self)
         if self.route.shape[2] > 1:
             self.route_idx, self.leg_start = route.advance(
                 self.pos,
@@ -342,10 +322,10 @@ class World:
                 self.active,
                 self.grid,
                 self.chart_id,
-                cfg.waypoint_acceptance_nm,
-                cfg.route_sight_clearance_nm,
+                self.cfg.waypoint_acceptance_nm,
+                self.cfg.route_sight_clearance_nm,
             )
-        self._goal_geometry()
+            self._goal_geometry()  # the pass leaves it to be done here, after the route points passed
         if self.authority is not None:
             self.authority.update(self)
 

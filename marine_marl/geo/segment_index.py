@@ -267,31 +267,34 @@ def _point_segment_distance(px, py, ax, ay, ex, ey):
 
 @numba.njit(cache=True)
 def _nearest_kernel(grid, chart_id, pos, active, max_nm, out):
+    for b in range(pos.shape[0]):
+        nearest_env(b, grid, chart_id, pos, active, max_nm, out)
+
+
+@numba.njit(cache=True)
+def nearest_env(b, grid, chart_id, pos, active, max_nm, out):
+    """``nearest_distance`` for environment ``b``'s ships, into ``out[b]`` (a compiled pass calls it per env)."""
     origin, cell_nm, nx, ny, cell_base, cell_start, cell_segments, _ = grid
-    B, N = pos.shape[0], pos.shape[1]
-    for b in range(B):
-        k = chart_id[b]
-        x0, y0, c, nxk, nyk, base = origin[k, 0], origin[k, 1], cell_nm[k], nx[k], ny[k], cell_base[k]
-        for i in range(N):
-            best = max_nm
-            if active[b, i]:
-                px, py = pos[b, i, 0], pos[b, i, 1]
-                ix0 = max(int(np.floor((px - max_nm - x0) / c)), 0)
-                ix1 = min(int(np.floor((px + max_nm - x0) / c)), nxk - 1)
-                iy0 = max(int(np.floor((py - max_nm - y0) / c)), 0)
-                iy1 = min(int(np.floor((py + max_nm - y0) / c)), nyk - 1)
-                for iy in range(iy0, iy1 + 1):
-                    for ix in range(ix0, ix1 + 1):
-                        cell = base + iy * nxk + ix
-                        for m in range(cell_start[cell], cell_start[cell + 1]):
-                            ax, ay = cell_segments[m, 0], cell_segments[m, 1]
-                            best = min(
-                                best,
-                                _point_segment_distance(
-                                    px, py, ax, ay, cell_segments[m, 2] - ax, cell_segments[m, 3] - ay
-                                ),
-                            )
-            out[b, i] = best
+    k = chart_id[b]
+    x0, y0, c, nxk, nyk, base = origin[k, 0], origin[k, 1], cell_nm[k], nx[k], ny[k], cell_base[k]
+    for i in range(pos.shape[1]):
+        best = max_nm
+        if active[b, i]:
+            px, py = pos[b, i, 0], pos[b, i, 1]
+            ix0 = max(int(np.floor((px - max_nm - x0) / c)), 0)
+            ix1 = min(int(np.floor((px + max_nm - x0) / c)), nxk - 1)
+            iy0 = max(int(np.floor((py - max_nm - y0) / c)), 0)
+            iy1 = min(int(np.floor((py + max_nm - y0) / c)), nyk - 1)
+            for iy in range(iy0, iy1 + 1):
+                for ix in range(ix0, ix1 + 1):
+                    cell = base + iy * nxk + ix
+                    for m in range(cell_start[cell], cell_start[cell + 1]):
+                        ax, ay = cell_segments[m, 0], cell_segments[m, 1]
+                        best = min(
+                            best,
+                            _point_segment_distance(px, py, ax, ay, cell_segments[m, 2] - ax, cell_segments[m, 3] - ay),
+                        )
+        out[b, i] = best
 
 
 @numba.njit(cache=True)

@@ -18,37 +18,47 @@ class CourseLog:
 
     def __init__(self, steps: int, B: int, N: int):
         self.steps = steps
-        self._log = np.zeros((steps, 2, B, N))
+        self.log = np.zeros((steps, 2, B, N))  # (steps, [sin, cos], B, N)
         self._i = 0
 
     def reset(self, envs: np.ndarray, heading: np.ndarray) -> None:
         """The ships of the environments selected by ``envs`` (B,) have held ``heading`` (n_envs, N) all along."""
-        self._log[:, :, envs] = _sin_cos(heading)
+        self.log[:, :, envs] = _sin_cos(heading)
 
     def restart(self, b: int, i: int, heading: float) -> None:
         """Ship i of env b has held ``heading`` all along (a new ship entering)."""
-        self._log[:, :, b, i] = _sin_cos(heading)
+        self.log[:, :, b, i] = _sin_cos(heading)
+
+    def next_slot(self) -> int:
+        """The slot of the log that this step's headings overwrite (``log_and_mean_env``)."""
+        slot = self._i % self.steps
+        self._i += 1
+        return slot
 
     def course(self, heading: np.ndarray) -> np.ndarray:
         """Log this step's ``heading`` (B, N) and return the course (B, N), rad."""
         if self.steps == 1:
             return heading
-        out = np.empty(self._log.shape[2:])
-        _log_and_mean(self._log, self._i % self.steps, np.ascontiguousarray(heading, np.float64), out)
-        self._i += 1
+        out = np.empty(self.log.shape[2:])
+        _log_and_mean(self.log, self.next_slot(), np.ascontiguousarray(heading, np.float64), out)
         return out
 
 
 @numba.njit(cache=True)
 def _log_and_mean(log, slot, heading, out):
-    """Write ``heading``'s sines and cosines into ``log[slot]``; ``out`` the circular mean over the log, its terms
-    summed in slot order."""
-    steps, B, N = log.shape[0], log.shape[2], log.shape[3]
-    for b in range(B):
-        for i in range(N):
-            log[slot, 0, b, i], log[slot, 1, b, i] = np.sin(heading[b, i]), np.cos(heading[b, i])
-            sin, cos = log[0, 0, b, i], log[0, 1, b, i]
-            for k in range(1, steps):
-                sin += log[k, 0, b, i]
-                cos += log[k, 1, b, i]
-            out[b, i] = np.arctan2(sin, cos)
+    for b in range(log.shape[2]):
+        log_and_mean_env(b, log, slot, heading, out)
+
+
+@numba.njit(cache=True)
+def log_and_mean_env(b, log, slot, heading, out):
+    """Write env ``b``'s ``heading`` sines and cosines into ``log[slot]``; ``out`` the circular mean over the log,
+    its terms summed in slot order."""
+    steps, N = log.shape[0], log.shape[3]
+    for i in range(N):
+        log[slot, 0, b, i], log[slot, 1, b, i] = np.sin(heading[b, i]), np.cos(heading[b, i])
+        sin, cos = log[0, 0, b, i], log[0, 1, b, i]
+        for k in range(1, steps):
+            sin += log[k, 0, b, i]
+            cos += log[k, 1, b, i]
+        out[b, i] = np.arctan2(sin, cos)

@@ -50,6 +50,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from enum import IntEnum
+from functools import lru_cache
 from typing import Literal
 
 import numba
@@ -222,14 +223,49 @@ def assess_encounters(
     """
     B, N = pos.shape[:2]
     out = EncounterReport.empty(B, N) if out is None else out
-    deg = np.pi / 180.0
     f64 = np.float64
     (_encounter_parallel if parallel else _encounter_serial)(
-        np.ascontiguousarray(pos, f64),
-        np.ascontiguousarray(vel, f64),
-        np.ascontiguousarray(heading, f64),
-        np.ascontiguousarray(active, np.bool_),
-        np.ascontiguousarray(domain_radii, f64),
+        *encounter_args(
+            np.ascontiguousarray(pos, f64),
+            np.ascontiguousarray(vel, f64),
+            np.ascontiguousarray(heading, f64),
+            np.ascontiguousarray(active, np.bool_),
+            np.ascontiguousarray(domain_radii, f64),
+            state,
+            cfg,
+            action_area,
+            out,
+        )
+    )
+    return out
+
+
+_REPORT_FIELDS = tuple(f.name for f in fields(EncounterReport))
+
+
+def encounter_args(pos, vel, heading, active, domain_radii, state, cfg, action_area, out) -> tuple:
+    """The encounter kernel's arguments after the env index (``encounter_env``), from contiguous arrays of
+    ``assess_encounters``' shapes."""
+    return (
+        pos,
+        vel,
+        heading,
+        active,
+        domain_radii,
+        *_constants(cfg, action_area),
+        state.onset,
+        state.encounter,
+        state.start_heading,
+        state.start_speed,
+        *[getattr(out, name) for name in _REPORT_FIELDS],
+    )
+
+
+@lru_cache(maxsize=16)
+def _constants(cfg: EncounterConfig, action_area: ActionAreaConfig) -> tuple:
+    """The kernel's settings, in its units (rad, h): once per configuration, not per step."""
+    deg = np.pi / 180.0
+    return (
         cfg.head_on_bearing_deg * deg,
         (90.0 + cfg.abaft_beam_deg) * deg,
         cfg.alteration_deg * deg,
@@ -246,26 +282,7 @@ def assess_encounters(
         cfg.classify_at == "risk",
         cfg.risk_tcpa_s / 3600.0,
         cfg.clear_range_nm,
-        state.onset,
-        state.encounter,
-        state.start_heading,
-        state.start_speed,
-        out.range_nm,
-        out.rel_bearing,
-        out.course_diff,
-        out.dcpa_nm,
-        out.tcpa_s,
-        out.action_radius_nm,
-        out.domain_radius_nm,
-        out.in_action_area,
-        out.immediate_danger,
-        out.situation,
-        out.compliance,
-        out.n_in_action_area,
-        out.multi_ship,
-        out.in_danger,
     )
-    return out
 
 
 @numba.njit(cache=True)
@@ -330,18 +347,18 @@ def _held_cpa(rx, ry, vel_ts, heading0, speed0, still_kn):
 @numba.njit(cache=True)
 def _encounter_serial(*args):
     for b in range(args[0].shape[0]):
-        _encounter_env(b, *args)
+        encounter_env(b, *args)
 
 
 @numba.njit(cache=True, parallel=True)
 def _encounter_parallel(*args):
     # environments are independent, so threads change nothing in the result
     for b in numba.prange(args[0].shape[0]):
-        _encounter_env(b, *args)
+        encounter_env(b, *args)
 
 
 @numba.njit(cache=True)
-def _encounter_env(
+def encounter_env(
     b,
     pos,
     vel,
@@ -383,6 +400,8 @@ def _encounter_env(
     multi,
     in_danger,
 ):
+    """Every pair of env ``b``: the report's arrays and the state's, for ``encounter_args`` (a compiled pass calls it
+    per env)."""
     N = pos.shape[1]
     for i in range(N):
         count = 0

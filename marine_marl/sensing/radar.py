@@ -83,7 +83,7 @@ def cast_radar(
             np.empty((B, N, cfg.n_lines), np.int32),
         )
     )
-    sin_rel, cos_rel, sin_min_half = _line_constants(cfg.n_lines, cfg.min_half_angle)
+    sin_rel, cos_rel, sin_min_half = line_constants(cfg.n_lines, cfg.min_half_angle)
     kernel = _radar_parallel if parallel else _radar_serial
     kernel(
         grid.kernel_args(),
@@ -104,7 +104,7 @@ def cast_radar(
 
 
 @lru_cache(maxsize=8)
-def _line_constants(n_lines: int, min_half_angle: float) -> tuple[np.ndarray, np.ndarray, float]:
+def line_constants(n_lines: int, min_half_angle: float) -> tuple[np.ndarray, np.ndarray, float]:
     """sin and cos of the line bearings, and sin of a ship's least half-angle: once per configuration, not per step."""
     b = RadarConfig(n_lines=n_lines, min_half_angle=min_half_angle).bearings()
     sin_rel, cos_rel = np.sin(b), np.cos(b)
@@ -206,7 +206,7 @@ def _radar_serial(
     grid, chart_id, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half, lengths, hit, ship
 ):
     for b in range(pos.shape[0]):
-        _radar_env(
+        radar_env(
             b,
             grid,
             chart_id[b],
@@ -229,7 +229,7 @@ def _radar_parallel(
     grid, chart_id, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half, lengths, hit, ship
 ):
     for b in numba.prange(pos.shape[0]):
-        _radar_env(
+        radar_env(
             b,
             grid,
             chart_id[b],
@@ -248,10 +248,11 @@ def _radar_parallel(
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _radar_env(
+def radar_env(
     b, grid, k, pos, heading, active, sin_rel, cos_rel, range_nm, ship_radius, sin_min_half, lengths, hit, ship
 ):
-    """Every line of every ship of env ``b``, on chart ``k``."""
+    """Every line of every ship of env ``b``, on chart ``k``. Inlined where it is called: a compiled pass that calls
+    it must use error_model="numpy" too, for the segment test's divisions by zero."""
     origin, cell_nm = grid[0], grid[1]
     N, n = pos.shape[1], sin_rel.shape[0]
     spacing = 2.0 * np.pi / n

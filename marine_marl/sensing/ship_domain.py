@@ -67,13 +67,13 @@ class DomainLines:
     def __init__(self, cfg: DomainConfig, bearings: np.ndarray):
         bearings = np.asarray(bearings, dtype=np.float64)
         self.n_lines = len(bearings)
-        self._tables = _line_tables(cfg, bearings.tobytes())
+        self.tables = _line_tables(cfg, bearings.tobytes())  # the kernels' arguments after a ship's speed and length
 
     def radii(self, speed_kn, length_m) -> np.ndarray:
         """r_θi (nm), shape (..., n) for ``speed_kn`` and ``length_m`` broadcast together (``domain_radii``)."""
         v, length, shape = _flat_ships(speed_kn, length_m)
         out = np.empty((len(v), self.n_lines))
-        _domain_kernel(v, length, *self._tables, out)
+        _domain_kernel(v, length, *self.tables, out)
         return out.reshape(shape + (self.n_lines,))
 
 
@@ -132,13 +132,20 @@ def _quadrant_kernel(v, length_m, coefficients, v_ref, out):
 def _domain_kernel(v, length_m, coefficients, v_ref, along, across, cos_e, sin_e, e, out):
     r = np.empty(4)
     for k in range(v.shape[0]):
-        _radii(v[k], length_m[k], coefficients, v_ref, r)
-        for q in range(4):
-            r[q] = r[q] ** -e
-        for m in range(out.shape[1]):
-            # On (|x|/R_x)^e + (|y|/R_y)^e = 1 along the line: r^-e = |cos|^e R_x^-e + |sin|^e R_y^-e.
-            total = r[along[m]] * cos_e[m] + r[across[m]] * sin_e[m]
-            out[k, m] = 1.0 / np.sqrt(total) if e == 2.0 else total ** (-1.0 / e)  # sqrt: 4x faster than pow
+        domain_lines_of(v[k], length_m[k], coefficients, v_ref, along, across, cos_e, sin_e, e, r, out[k])
+
+
+@numba.njit(cache=True)
+def domain_lines_of(v, length_m, coefficients, v_ref, along, across, cos_e, sin_e, e, r, out):
+    """One ship's radii on the lines into ``out`` (n,), ``r`` (4,) scratch; the arguments after ``length_m`` are
+    ``DomainLines.tables`` (a compiled pass calls it per ship)."""
+    _radii(v, length_m, coefficients, v_ref, r)
+    for q in range(4):
+        r[q] = r[q] ** -e
+    for m in range(out.shape[0]):
+        # On (|x|/R_x)^e + (|y|/R_y)^e = 1 along the line: r^-e = |cos|^e R_x^-e + |sin|^e R_y^-e.
+        total = r[along[m]] * cos_e[m] + r[across[m]] * sin_e[m]
+        out[m] = 1.0 / np.sqrt(total) if e == 2.0 else total ** (-1.0 / e)  # sqrt: 4x faster than pow
 
 
 def domain_violation(lengths: np.ndarray, radii: np.ndarray) -> np.ndarray:

@@ -450,15 +450,21 @@ def _over_ground(data, weather, current, out):
             out[e, i, 0], out[e, i, 1] = _ship_over_ground(data, weather, current, e, i)
 
 
-@njit(cache=True)  # no fastmath: the unit conversions stay exact divisions
+@njit(cache=True)
 def _sensed(data, weather, pos, heading, vel, sog):
     for e in range(data.shape[0]):
-        for i in range(data.shape[1]):
-            ve, vn = _ship_over_ground(data, weather, True, e, i)
-            pos[e, i, 0], pos[e, i, 1] = data[e, i, S_X] / NM, data[e, i, S_Y] / NM
-            heading[e, i] = data[e, i, S_PSI]
-            vel[e, i, 0], vel[e, i, 1] = ve / KN, vn / KN
-            sog[e, i] = math.hypot(ve, vn) / KN
+        sensed_env(e, data, weather, pos, heading, vel, sog)
+
+
+@njit(cache=True)  # no fastmath: the unit conversions stay exact divisions
+def sensed_env(e, data, weather, pos, heading, vel, sog):
+    """``sensed_motion`` of environment ``e``'s ships, into its arrays (a compiled pass calls it per env)."""
+    for i in range(data.shape[1]):
+        ve, vn = _ship_over_ground(data, weather, True, e, i)
+        pos[e, i, 0], pos[e, i, 1] = data[e, i, S_X] / NM, data[e, i, S_Y] / NM
+        heading[e, i] = data[e, i, S_PSI]
+        vel[e, i, 0], vel[e, i, 1] = ve / KN, vn / KN
+        sog[e, i] = math.hypot(ve, vn) / KN
 
 
 __all__ = [
