@@ -546,7 +546,6 @@ def test_the_sense_pass_gives_the_numbers_of_each_modules_own_function(threads, 
     import copy
 
     from marine_marl.env import route
-    from marine_marl.env.sense import sense
     from marine_marl.sensing.encounter import assess_encounters
     from marine_marl.sensing.radar import cast_radar
     from marine_marl.vessel.dynamics import sensed_motion
@@ -560,7 +559,7 @@ def test_the_sense_pass_gives_the_numbers_of_each_modules_own_function(threads, 
     for _ in range(25):
         w.step(rng.uniform(high * [-1.0, 0.0], high), w.active.copy())
     log, enc_state = copy.deepcopy(w.course_log), copy.deepcopy(w.enc_state)
-    sense(w)
+    w._sense()
 
     pos, heading, vel, sog = sensed_motion(w.state, w.weather)
     radar, hit, ship = cast_radar(w.grid, w.chart_id, pos, heading, w.active, cfg.radar)

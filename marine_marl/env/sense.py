@@ -26,7 +26,7 @@ from marine_marl.geo import segment_index
 from marine_marl.geo.segment_index import chart_ids, nearest_env
 from marine_marl.sensing import course, encounter, radar, ship_domain
 from marine_marl.sensing.course import log_and_mean_env
-from marine_marl.sensing.encounter import encounter_args, encounter_env
+from marine_marl.sensing.encounter import encounter_args, encounter_constants, encounter_env
 from marine_marl.sensing.radar import line_constants, radar_env
 from marine_marl.sensing.ship_domain import domain_lines_of
 from marine_marl.vessel import dynamics
@@ -36,50 +36,45 @@ if TYPE_CHECKING:
     from marine_marl.env.world import World
 
 
-def sense(w: World) -> None:
-    """Fill ``w``'s sensed arrays from its ship state: ``pos``, ``heading``, ``vel_kn``, ``sog_kn``, ``radar``,
-    ``radar_hit``, ``radar_ship``, ``domain``, ``land_nm``, ``course`` and ``report`` (advancing ``enc_state`` and
-    ``course_log``), and, when no ship has waypoints, the goal geometry (``d_goal``, ``d_target``, ``d_to_go``,
-    ``heading_error``); with waypoints the World passes them first (``route.advance``)."""
-    cfg, B, N, n = w.cfg, w.n_envs, w.n_ships, w.n_lines
-    pos, heading, vel, sog = np.empty((B, N, 2)), np.empty((B, N)), np.empty((B, N, 2)), np.empty((B, N))
-    lengths, hit, ship = np.empty((B, N, n)), np.empty((B, N, n), np.int8), np.empty((B, N, n), np.int32)
-    domain, land = np.empty((B, N, n)), np.empty((B, N))
-    logged = w.course_log.steps > 1
-    course_judged = np.empty((B, N)) if logged else heading  # one step: the heading itself
-    goal_here = w.route.shape[2] == 1
-    goal = np.empty((4, B, N))
-    chart, active = chart_ids(w.chart_id, B), np.ascontiguousarray(w.active)
-    rc = cfg.radar
-    sin_rel, cos_rel, sin_min_half = line_constants(rc.n_lines, rc.min_half_angle)
-    reach = max(2.0 * w.d_collision_nm, cfg.rewards.land_clearance_nm)
-    (_sense_parallel if w._threads else _sense_serial)(
-        w.grid.kernel_args(),  # a tuple of arrays, as numba's threads take it only at the top level
-        (w.state.data, w.weather, pos, heading, vel, sog),
-        (
-            chart,
-            pos,
-            heading,
-            active,
-            sin_rel,
-            cos_rel,
-            rc.range_nm,
-            rc.ship_radius_nm,
-            sin_min_half,
-            lengths,
-            hit,
-            ship,
-        ),
-        (w.length_m, *w.domain_lines.tables, domain),
-        (chart, pos, active, reach, land),
-        (logged, w.course_log.log, w.course_log.next_slot(), heading, course_judged),
-        encounter_args(pos, vel, course_judged, active, domain, w.enc_state, cfg.encounter, cfg.action_area, w.report),
-        (goal_here, pos, heading, w.goal, w.route, np.ascontiguousarray(w.route_idx, np.int64), goal),
-    )
-    w.pos, w.heading, w.vel_kn, w.sog_kn = pos, heading, vel, sog
-    w.radar, w.radar_hit, w.radar_ship, w.domain, w.land_nm, w.course = lengths, hit, ship, domain, land, course_judged
-    if goal_here:
-        w.d_goal, w.d_target, w.d_to_go, w.heading_error = goal
+class Sensing:
+    """The sense pass of one World: its fixed arguments made once, the pass run by calling it each step."""
+
+    def __init__(self, w: World):
+        cfg, rc = w.cfg, w.cfg.radar
+        sin_rel, cos_rel, sin_min_half = line_constants(rc.n_lines, rc.min_half_angle)
+        self._radar = (sin_rel, cos_rel, rc.range_nm, rc.ship_radius_nm, sin_min_half)
+        self._reach = max(2.0 * w.d_collision_nm, cfg.rewards.land_clearance_nm)  # the land that Eq. 18 and 21 read
+        self._encounter = encounter_constants(cfg.encounter, cfg.action_area)
+        self._goal = w.route.shape[2] == 1  # with waypoints the World passes route points first (route.advance)
+        self._pass = _sense_parallel if w._threads else _sense_serial
+
+    def __call__(self, w: World) -> None:
+        """Fill ``w``'s sensed arrays from its ship state: ``pos``, ``heading``, ``vel_kn``, ``sog_kn``, ``radar``,
+        ``radar_hit``, ``radar_ship``, ``domain``, ``land_nm``, ``course`` and ``report`` (advancing ``enc_state``
+        and ``course_log``); and, without waypoints, the goal geometry (``d_goal``, ``d_target``, ``d_to_go``,
+        ``heading_error``)."""
+        B, N, n = w.n_envs, w.n_ships, w.n_lines
+        pos, heading, vel, sog = np.empty((B, N, 2)), np.empty((B, N)), np.empty((B, N, 2)), np.empty((B, N))
+        lengths, hit, ship = np.empty((B, N, n)), np.empty((B, N, n), np.int8), np.empty((B, N, n), np.int32)
+        domain, land, goal = np.empty((B, N, n)), np.empty((B, N)), np.empty((4, B, N))
+        logged = w.course_log.steps > 1
+        course_judged = np.empty((B, N)) if logged else heading  # one step: the heading itself
+        chart, active = chart_ids(w.chart_id, B), np.ascontiguousarray(w.active)
+        self._pass(
+            w.grid.kernel_args(),  # a tuple of arrays, as numba's threads take it only at the top level
+            (w.state.data, w.weather, pos, heading, vel, sog),
+            (chart, pos, heading, active, *self._radar, lengths, hit, ship),
+            (w.length_m, *w.domain_lines.tables, domain),
+            (chart, pos, active, self._reach, land),
+            (logged, w.course_log.log, w.course_log.next_slot(), heading, course_judged),
+            encounter_args(pos, vel, course_judged, active, domain, w.enc_state, self._encounter, w.report),
+            (self._goal, pos, heading, w.goal, w.route, np.ascontiguousarray(w.route_idx, np.int64), goal),
+        )
+        w.pos, w.heading, w.vel_kn, w.sog_kn = pos, heading, vel, sog
+        w.radar, w.radar_hit, w.radar_ship, w.domain, w.land_nm = lengths, hit, ship, domain, land
+        w.course = course_judged
+        if self._goal:
+            w.d_goal, w.d_target, w.d_to_go, w.heading_error = goal
 
 
 @numba.njit(error_model="numpy")  # radar_env is inlined here, and its segment test divides by zero by design

@@ -27,7 +27,7 @@ from marine_marl.env.course_authority import CourseAuthority
 from marine_marl.env.events import Outcome
 from marine_marl.env.hooks import WorldHooks
 from marine_marl.env.observation import Observer
-from marine_marl.env.sense import sense
+from marine_marl.env.sense import Sensing
 from marine_marl.errors import InputError
 from marine_marl.geo.segment_index import SegmentGrid
 from marine_marl.layout import Layout
@@ -136,6 +136,7 @@ class World:
         )
 
         self._threads = B >= cfg.threads_min_envs
+        self._sense_pass = Sensing(self)
         self._course_steps = max(1, round(cfg.encounter.course_window_s / self.dt_s))
         self._seed = 0
         self.state = None  # set by reset
@@ -309,8 +310,8 @@ class World:
 
     def _sense(self) -> None:
         """What every ship senses after the dynamics: position, velocity, radar, domain, land, encounters (the env's,
-        and the course authority's), and the route point it steers for (``sense``, one compiled pass)."""
-        sense(self)
+        and the course authority's), and the route point it steers for (``Sensing``, one compiled pass)."""
+        self._sense_pass(self)
         if self.route.shape[2] > 1:
             self.route_idx, self.leg_start = route.advance(
                 self.pos,

@@ -232,8 +232,7 @@ def assess_encounters(
             np.ascontiguousarray(active, np.bool_),
             np.ascontiguousarray(domain_radii, f64),
             state,
-            cfg,
-            action_area,
+            encounter_constants(cfg, action_area),
             out,
         )
     )
@@ -243,16 +242,16 @@ def assess_encounters(
 _REPORT_FIELDS = tuple(f.name for f in fields(EncounterReport))
 
 
-def encounter_args(pos, vel, heading, active, domain_radii, state, cfg, action_area, out) -> tuple:
+def encounter_args(pos, vel, heading, active, domain_radii, state, constants, out) -> tuple:
     """The encounter kernel's arguments after the env index (``encounter_env``), from contiguous arrays of
-    ``assess_encounters``' shapes."""
+    ``assess_encounters``' shapes and ``encounter_constants``."""
     return (
         pos,
         vel,
         heading,
         active,
         domain_radii,
-        *_constants(cfg, action_area),
+        *constants,
         state.onset,
         state.encounter,
         state.start_heading,
@@ -262,8 +261,8 @@ def encounter_args(pos, vel, heading, active, domain_radii, state, cfg, action_a
 
 
 @lru_cache(maxsize=16)
-def _constants(cfg: EncounterConfig, action_area: ActionAreaConfig) -> tuple:
-    """The kernel's settings, in its units (rad, h): once per configuration, not per step."""
+def encounter_constants(cfg: EncounterConfig, action_area: ActionAreaConfig) -> tuple:
+    """The kernel's settings, in its units (rad, h)."""
     deg = np.pi / 180.0
     return (
         cfg.head_on_bearing_deg * deg,
