@@ -581,14 +581,18 @@ def test_the_sense_pass_gives_the_numbers_of_each_modules_own_function(threads, 
     assert np.array_equal(w.course_log.log, log.log)
 
 
-def test_the_sense_pass_hashes_the_source_of_every_kernel_it_calls():
+@pytest.mark.parametrize("module", ["sense", "events"])
+def test_a_compiled_pass_hashes_the_source_of_every_kernel_it_calls(module):
     # numba's cache checks only the pass's own file; a kernel of a module outside the hash would go stale in it
+    import importlib
+
     from numba.core.registry import CPUDispatcher
 
-    from marine_marl.env import sense
+    from marine_marl.env.compiled import sources_hash
 
-    called = {v.py_func.__module__ for v in vars(sense).values() if isinstance(v, CPUDispatcher)}
-    assert len(called) >= 7 and called - {sense.__name__} <= {m.__name__ for m in sense.KERNEL_MODULES}
-    stamp = sense._sources_hash()
-    for kernel in (sense._sense_serial, sense._sense_parallel):
-        assert [c.cell_contents for c in kernel.py_func.__closure__] == [stamp]
+    m = importlib.import_module(f"marine_marl.env.{module}")
+    called = {v.py_func.__module__ for v in vars(m).values() if isinstance(v, CPUDispatcher)}
+    assert len(called) >= 2 and called - {m.__name__} <= {k.__name__ for k in m.KERNEL_MODULES}
+    stamp = sources_hash(m.KERNEL_MODULES)
+    passes = [v for v in vars(m).values() if isinstance(v, CPUDispatcher) and v.py_func.__closure__]
+    assert passes and all([c.cell_contents for c in p.py_func.__closure__] == [stamp] for p in passes)

@@ -1,5 +1,6 @@
-"""Episode events of the World: how each ship's episode ends (``Outcome``), and what the World does with its hooks'
-answers (``marine_marl.env.hooks``): new goals on arrival, traffic that enters and leaves, ships placed afresh."""
+"""Episode events of the World: how each ship's episode ends (``Outcome``) and what it earns, endings and rewards in one
+compiled call (``Judge``, calling ``rewards.terms``' kernel per env); and what the World does with its hooks' answers
+(``marine_marl.env.hooks``): new goals on arrival, traffic that enters and leaves, ships placed afresh."""
 
 from __future__ import annotations
 
@@ -9,6 +10,9 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
+from marine_marl.env.compiled import sources_hash
+from marine_marl.rewards import terms
+from marine_marl.rewards.terms import RewardTerms, reward_constants, rewards_env
 from marine_marl.sensing.encounter import Encounter
 from marine_marl.units import NM, kn_to_ms
 from marine_marl.vessel.dynamics import ShipState
@@ -25,40 +29,75 @@ class Outcome:
     NAMES = ("running", "goal", "collision", "grounding", "timeout")
 
 
-def endings(w: World, was_active: np.ndarray, driven: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(B, N) each: the range to the nearest obstacle, a live other ship or land (Eq. 18's d, nm; scripted TSs that
-    pass through each other do not count for each other, ``Scenario.ts_pass_through``), and who collided, ran aground
-    and reached the goal this step, in that order of precedence."""
-    return _endings(
-        w.active,
-        was_active,
-        w.pass_through_ts,
-        driven,
-        w.report.range_nm,
-        w.land_nm,
-        w.d_goal,
-        w.d_collision_nm,
-        w.d_goal_nm,
-    )
+class Judge:
+    """A step's endings and rewards (Eq. 18-23) for one World, in one compiled call; its fixed arguments made once."""
+
+    def __init__(self, w: World):
+        self._rewards = reward_constants(w.cfg.rewards, w.d_collision_nm, w.d_goal_nm)
+        self._no_charge = np.zeros(w.real.shape)  # without the course authority nothing is taken off Eq. 20
+
+    def __call__(self, w: World, was_active: np.ndarray, driven: np.ndarray) -> tuple:
+        """(hit, grounded, reached, rewards): who collided, ran aground and reached the goal this step, in that order
+        of precedence, (B, N) each, and the ``RewardTerms`` of the ships active before the step (``was_active``).
+        Eq. 18's d is the range to the nearest obstacle, a live other ship or land; scripted TSs that pass through
+        each other do not count for each other (``Scenario.ts_pass_through``)."""
+        B, N = w.real.shape
+        d_obstacle, flags, out = np.empty((B, N)), np.empty((3, B, N), np.bool_), np.empty((6, B, N))
+        charge = self._no_charge if w.authority is None else np.ascontiguousarray(w.authority.charge, np.float64)
+        _judge(
+            (w.active, was_active, w.pass_through_ts, driven, w.report.range_nm, w.land_nm, w.d_goal)
+            + (w.d_collision_nm, w.d_goal_nm, d_obstacle, *flags),
+            (d_obstacle, w.land_nm, w.d_to_go, w.prev_d_to_go, w.goal_steps, w.radar, w.domain, w.report.compliance)
+            + (was_active, w.heading_error, charge, *self._rewards, out),
+        )
+        hit, grounded, reached = flags
+        return hit, grounded, reached, RewardTerms(*out)
+
+
+def _compiled(stamp: str):
+    @numba.njit(cache=True)
+    def judge(endings, rewards):
+        assert stamp  # the closure's use: the kernels' sources (``compiled``)
+        for b in range(endings[0].shape[0]):
+            endings_env(b, *endings)
+            rewards_env(b, *rewards)
+
+    return judge
 
 
 @numba.njit(cache=True)
-def _endings(active, was_active, pass_through, driven, range_nm, land_nm, d_goal, d_col, d_goal_nm):
-    B, N = active.shape
-    ghost = pass_through & ~driven  # a caller-driven ship is not on a fixed track
-    d_obstacle = np.empty((B, N))
-    hit, grounded, reached = np.empty((B, N), np.bool_), np.empty((B, N), np.bool_), np.empty((B, N), np.bool_)
-    for b in range(B):
-        for i in range(N):
-            nearest = np.inf
-            for j in range(N):
-                if j != i and active[b, j] and not (ghost[b, i] and ghost[b, j]):
-                    nearest = min(nearest, range_nm[b, i, j])
-            d_obstacle[b, i] = np.minimum(nearest, land_nm[b, i])
-            hit[b, i] = was_active[b, i] and nearest <= d_col
-            grounded[b, i] = was_active[b, i] and land_nm[b, i] <= d_col and not hit[b, i]
-            reached[b, i] = was_active[b, i] and d_goal[b, i] <= d_goal_nm and not (hit[b, i] or grounded[b, i])
-    return d_obstacle, hit, grounded, reached
+def endings_env(
+    b,
+    active,
+    was_active,
+    pass_through,
+    driven,
+    range_nm,
+    land_nm,
+    d_goal,
+    d_col,
+    d_goal_nm,
+    d_obstacle,
+    hit,
+    grounded,
+    reached,
+):
+    """``Judge``'s endings of env ``b``."""
+    N = active.shape[1]
+    ghost = pass_through[b] & ~driven[b]  # a caller-driven ship is not on a fixed track
+    for i in range(N):
+        nearest = np.inf
+        for j in range(N):
+            if j != i and active[b, j] and not (ghost[i] and ghost[j]):
+                nearest = min(nearest, range_nm[b, i, j])
+        d_obstacle[b, i] = np.minimum(nearest, land_nm[b, i])
+        hit[b, i] = was_active[b, i] and nearest <= d_col
+        grounded[b, i] = was_active[b, i] and land_nm[b, i] <= d_col and not hit[b, i]
+        reached[b, i] = was_active[b, i] and d_goal[b, i] <= d_goal_nm and not (hit[b, i] or grounded[b, i])
+
+
+KERNEL_MODULES = (terms,)  # whose kernels the Judge calls
+_judge = _compiled(sources_hash(KERNEL_MODULES))
 
 
 def settle(

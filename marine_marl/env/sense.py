@@ -7,20 +7,18 @@ one env, called env by env in one compiled loop, spread over numba's threads in 
 of each module's own function called in turn (tests/test_env.py). In a batch of one, sensing had been mostly the
 plumbing around those seven calls (docs/experiments.md, "Throughput of the env and of training").
 
-numba's cache checks only the file of the function it compiles, and the pass compiles the other modules' kernels into
-itself: it carries a hash of their source files, so that an edit to any of them recompiles it.
+The pass carries a hash of those modules' sources (``compiled``).
 """
 
 from __future__ import annotations
 
-import hashlib
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 
 from marine_marl.env import route
+from marine_marl.env.compiled import sources_hash
 from marine_marl.env.route import goal_env
 from marine_marl.geo import segment_index
 from marine_marl.geo.segment_index import chart_ids, nearest_env
@@ -116,13 +114,4 @@ def _compiled(stamp: str):
 
 
 KERNEL_MODULES = (dynamics, radar, ship_domain, segment_index, course, encounter, route)  # whose kernels it calls
-
-
-def _sources_hash() -> str:
-    h = hashlib.sha256()
-    for module in KERNEL_MODULES:
-        h.update(Path(module.__file__).read_bytes())
-    return h.hexdigest()
-
-
-_sense_serial, _sense_parallel = _compiled(_sources_hash())
+_sense_serial, _sense_parallel = _compiled(sources_hash(KERNEL_MODULES))

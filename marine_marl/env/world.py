@@ -31,7 +31,7 @@ from marine_marl.env.sense import Sensing
 from marine_marl.errors import InputError
 from marine_marl.geo.segment_index import SegmentGrid
 from marine_marl.layout import Layout
-from marine_marl.rewards.terms import RewardTerms, compute_rewards
+from marine_marl.rewards.terms import RewardTerms
 from marine_marl.scenario import Scenario
 from marine_marl.sensing.course import CourseLog
 from marine_marl.sensing.encounter import EncounterReport, EncounterState
@@ -137,6 +137,7 @@ class World:
 
         self._threads = B >= cfg.threads_min_envs
         self._sense_pass = Sensing(self)
+        self._judge = events.Judge(self)
         self._course_steps = max(1, round(cfg.encounter.course_window_s / self.dt_s))
         self._seed = 0
         self.state = None  # set by reset
@@ -333,24 +334,7 @@ class World:
     def _events(self, was_active: np.ndarray, restarted: np.ndarray, driven: np.ndarray) -> StepResult:
         """Endings (collision, grounding, goal, step cap), the rewards (Eq. 18-23), the observations, and what the
         hooks make of arrivals and traffic."""
-        d_col = self.d_collision_nm
-        d_obstacle, hit_ship, grounded, reached = events.endings(self, was_active, driven)
-        rewards = compute_rewards(
-            d_obstacle,
-            self.land_nm,
-            self.d_to_go,
-            self.prev_d_to_go,
-            self.goal_steps,
-            self.radar,
-            self.domain,
-            self.report.compliance,
-            was_active,
-            self.heading_error,
-            self.cfg.rewards,
-            d_col,
-            self.d_goal_nm,
-            None if self.authority is None else self.authority.charge,
-        )
+        hit_ship, grounded, reached, rewards = self._judge(self, was_active, driven)
         leaving = None
         if self.hooks.ts_placer is not None:
             leaving = was_active & ~self.is_own & ~hit_ship & ~grounded & (reached | events.traffic_done(self))

@@ -30,6 +30,7 @@ Inactive ships (ended agents) get 0 in every term.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Literal
 
 import numba
@@ -117,7 +118,6 @@ def compute_rewards(
     ``d_goal_nm`` are Eq. 18's distances (the scenario's); d_goal is also the floor of Eq. 20's γ_h / d. ``charge``
     (B, N), if given, is taken off Eq. 20's term (the course authority's ``override_penalty``)."""
     f64 = np.float64
-    beta = cfg.beta * (NM if cfg.guided_distance_unit == "m" else 1.0)  # Eq. 19 with d in the chosen unit
     shape = np.shape(d_to_go_nm)
     out = np.empty((6, *shape))
     _reward_kernel(
@@ -128,6 +128,17 @@ def compute_rewards(
         np.ascontiguousarray(active, np.bool_),
         np.ascontiguousarray(heading_error, f64),
         np.zeros(shape) if charge is None else np.ascontiguousarray(charge, f64),
+        *reward_constants(cfg, d_collision_nm, d_goal_nm),
+        out,
+    )
+    return RewardTerms(*out)
+
+
+@lru_cache(maxsize=16)
+def reward_constants(cfg: RewardConfig, d_collision_nm: float, d_goal_nm: float) -> tuple:
+    """The kernel's settings after its arrays (``rewards_env``), in its units."""
+    beta = cfg.beta * (NM if cfg.guided_distance_unit == "m" else 1.0)  # Eq. 19 with d in the chosen unit
+    return (
         cfg.r_collision,
         cfg.r_goal,
         d_collision_nm,
@@ -143,13 +154,18 @@ def compute_rewards(
         cfg.zeta_land,
         cfg.eta,
         cfg.eta_h,
-        out,
     )
-    return RewardTerms(*out)
 
 
 @numba.njit(cache=True)
-def _reward_kernel(
+def _reward_kernel(*args):
+    for b in range(args[0].shape[0]):
+        rewards_env(b, *args)
+
+
+@numba.njit(cache=True)
+def rewards_env(
+    b,
     d_obs,
     land,
     d_goal,
@@ -178,46 +194,46 @@ def _reward_kernel(
     eta_h,
     out,
 ):
-    B, N = d_goal.shape
-    for b in range(B):
-        for i in range(N):
-            if not active[b, i]:
-                out[:, b, i] = 0.0
-                continue
-            d = d_goal[b, i]
-            # Eq. 18: a collision takes precedence over reaching the goal.
-            collided = d_obs[b, i] <= d_collision
-            reached = d <= goal_radius and not collided
-            ending = r_collision if collided else (r_goal if reached else 0.0)
-            # Eq. 19: β < 0 and d_t − d_{t−1} < 0 when closing on the goal.
-            guided = beta * (d - prev_d_goal[b, i])
-            # Eq. 20 over the TSs in the action area.
-            n_ok = n_bad = 0
-            danger = False
-            for j in range(N):
-                n_ok += compliance[b, i, j] == Compliance.COMPLIANT
-                n_bad += compliance[b, i, j] == Compliance.VIOLATION
-                danger |= compliance[b, i, j] == Compliance.IMMEDIATE_DANGER
-            if danger:
-                colregs = 0.0
-            elif n_ok + n_bad == 0:
-                colregs = gamma_h / max(d, goal_radius)
-                guided += kappa * (np.cos(heading_error[b, i]) - 1.0)  # course keeping, off at κ = 0
-            else:
-                colregs = d * (gamma * n_ok - gamma_v * n_bad) / (n_ok + n_bad)
-            colregs -= charge[b, i]
-            # Eq. 21: the summed squared depth of the lines inside the domain.
-            squares = 0.0
-            violated = False
-            for m in range(radar.shape[2]):
-                depth = radii[b, i, m] - radar[b, i, m]
-                if depth > 0.0:
-                    squares += depth * depth
-                    violated = True
-            domain = zeta * np.exp(squares / depth_scale) if violated else 0.0
-            if land[b, i] < clearance:  # land clearance, off at c = 0 (World checks c > d_collision)
-                domain += zeta_land * min(1.0, (clearance - land[b, i]) / (clearance - d_collision))
-            # Eq. 22
-            path = 0.0 if reached else -eta * steps[b, i] / eta_h
-            out[0, b, i], out[1, b, i], out[2, b, i], out[3, b, i], out[4, b, i] = ending, guided, colregs, domain, path
-            out[5, b, i] = ending + guided + colregs + domain + path
+    """Eq. 18-23 for the ships of env ``b`` into ``out[:, b]`` (a compiled pass calls it per env)."""
+    N = d_goal.shape[1]
+    for i in range(N):
+        if not active[b, i]:
+            out[:, b, i] = 0.0
+            continue
+        d = d_goal[b, i]
+        # Eq. 18: a collision takes precedence over reaching the goal.
+        collided = d_obs[b, i] <= d_collision
+        reached = d <= goal_radius and not collided
+        ending = r_collision if collided else (r_goal if reached else 0.0)
+        # Eq. 19: β < 0 and d_t − d_{t−1} < 0 when closing on the goal.
+        guided = beta * (d - prev_d_goal[b, i])
+        # Eq. 20 over the TSs in the action area.
+        n_ok = n_bad = 0
+        danger = False
+        for j in range(N):
+            n_ok += compliance[b, i, j] == Compliance.COMPLIANT
+            n_bad += compliance[b, i, j] == Compliance.VIOLATION
+            danger |= compliance[b, i, j] == Compliance.IMMEDIATE_DANGER
+        if danger:
+            colregs = 0.0
+        elif n_ok + n_bad == 0:
+            colregs = gamma_h / max(d, goal_radius)
+            guided += kappa * (np.cos(heading_error[b, i]) - 1.0)  # course keeping, off at κ = 0
+        else:
+            colregs = d * (gamma * n_ok - gamma_v * n_bad) / (n_ok + n_bad)
+        colregs -= charge[b, i]
+        # Eq. 21: the summed squared depth of the lines inside the domain.
+        squares = 0.0
+        violated = False
+        for m in range(radar.shape[2]):
+            depth = radii[b, i, m] - radar[b, i, m]
+            if depth > 0.0:
+                squares += depth * depth
+                violated = True
+        domain = zeta * np.exp(squares / depth_scale) if violated else 0.0
+        if land[b, i] < clearance:  # land clearance, off at c = 0 (World checks c > d_collision)
+            domain += zeta_land * min(1.0, (clearance - land[b, i]) / (clearance - d_collision))
+        # Eq. 22
+        path = 0.0 if reached else -eta * steps[b, i] / eta_h
+        out[0, b, i], out[1, b, i], out[2, b, i], out[3, b, i], out[4, b, i] = ending, guided, colregs, domain, path
+        out[5, b, i] = ending + guided + colregs + domain + path
