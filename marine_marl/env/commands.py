@@ -42,26 +42,25 @@ def _caller_command(command, actions, driven, max_rudder, max_speed):
     return -1
 
 
-def authorised_speed(
-    speed: np.ndarray,
-    held_kn: np.ndarray,
+def authorise_speed(
+    command: np.ndarray,
+    held: np.ndarray,
     report: EncounterReport,
     encounter: np.ndarray,
     cfg: EnvConfig,
     ships: np.ndarray,
-) -> np.ndarray:
-    """The commanded speed (B, N) a learning ship of ``ships`` (B, N) gets for the ``speed`` it asks (§3.3.2), the
-    others keeping theirs: ``free_speed_kn`` while no TS is in its action area; with ``speed_authority`` "duty", also
-    the speed it had (``held_kn``) while the TSs in it set no duty to act (none head-on, overtaken or to give way to,
-    none in its domain): Rule 17 stands it on. With ``encounter_speed_max`` "free", no more than ``free_speed_kn``
-    unless a TS is in its domain."""
+) -> None:
+    """Gives the learning ships of ``ships`` (B, N) the speed §3.3.2 authorises for the one they ask, in place in
+    ``command`` (B, N, 2) [rudder deg, speed kn], the others keeping theirs: ``free_speed_kn`` while no TS is in
+    its action area; with ``speed_authority`` "duty", also the speed it had (in ``held``, the commands in force)
+    while the TSs in it set no duty to act (none head-on, overtaken or to give way to, none in its domain): Rule 17
+    stands it on. With ``encounter_speed_max`` "free", no more than ``free_speed_kn`` unless a TS is in its
+    domain."""
     if cfg.free_speed_kn is None:
-        return speed
-    speed = np.ascontiguousarray(speed, np.float64)
-    out = np.empty(speed.shape)
+        return
     _authorise(
-        speed,
-        np.ascontiguousarray(held_kn, np.float64),
+        command,
+        held,
         np.ascontiguousarray(ships, np.bool_),
         report.in_danger,
         report.n_in_action_area,
@@ -70,21 +69,19 @@ def authorised_speed(
         float(cfg.free_speed_kn),
         cfg.encounter_speed_max == "free",
         cfg.speed_authority == "duty",
-        out,
     )
-    return out
 
 
 @numba.njit(cache=True)
-def _authorise(
-    speed, held_kn, ships, in_danger, n_in_action_area, encounter, duty_to_act, free_kn, cap_free, duty, out
-):
-    for b in range(speed.shape[0]):
-        for i in range(speed.shape[1]):
-            v = speed[b, i]
-            if ships[b, i] and n_in_action_area[b, i] == 0:
-                v = free_kn
-            elif ships[b, i] and not in_danger[b, i]:
+def _authorise(command, held, ships, in_danger, n_in_action_area, encounter, duty_to_act, free_kn, cap_free, duty):
+    for b in range(command.shape[0]):
+        for i in range(command.shape[1]):
+            if not ships[b, i]:
+                continue
+            if n_in_action_area[b, i] == 0:
+                command[b, i, 1] = free_kn
+            elif not in_danger[b, i]:
+                v = command[b, i, 1]
                 if cap_free:
                     v = min(v, free_kn)
                 if duty:
@@ -92,8 +89,8 @@ def _authorise(
                     for j in range(encounter.shape[2]):
                         stands_on &= not duty_to_act[encounter[b, i, j]]
                     if stands_on:
-                        v = held_kn[b, i]
-            out[b, i] = v
+                        v = held[b, i, 1]
+                command[b, i, 1] = v
 
 
 class TransitAutopilot:

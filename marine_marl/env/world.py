@@ -21,7 +21,7 @@ from marine_marl.controllers import EXTERNAL, make_controllers
 from marine_marl.controllers.base import ShipView
 from marine_marl.env import events, route
 from marine_marl.env.checks import check_seed, step_inputs
-from marine_marl.env.commands import TransitAutopilot, authorised_speed, caller_command
+from marine_marl.env.commands import TransitAutopilot, authorise_speed, caller_command
 from marine_marl.env.config import EnvConfig
 from marine_marl.env.course_authority import CourseAuthority
 from marine_marl.env.events import Outcome
@@ -259,7 +259,7 @@ class World:
             bad = caller_command(command, actions, driven, self.max_rudder_deg, self.max_speed_kn)
             if bad is not None:
                 raise InputError(f"action {actions[bad].tolist()} for agent {self.ids[bad[0]][bad[1]]!r} is not finite")
-            command[..., 1] = self._authorised_speed(command[..., 1], driven)
+            self._authorise_speed(command, driven)
         scripted = self.active & ~driven
         missing = scripted & self.external
         if np.count_nonzero(missing):
@@ -282,7 +282,7 @@ class World:
                     command = np.where(rows[..., None], act, command)
             learned = scripted & self.learned
             if np.count_nonzero(learned):  # §3.3.2 holds for trained policies too
-                command[..., 1] = self._authorised_speed(command[..., 1], learned)
+                self._authorise_speed(command, learned)
         steered = (scripted & self.learned) if self.cfg.transit_autopilot else np.zeros(self.real.shape, bool)
         learning = self.cfg.transit_autopilot_learning
         if learning != "off":
@@ -303,11 +303,11 @@ class World:
             ships = self.active & (driven | (scripted & self.learned))
             own = ships & ~on_autopilot  # a rudder the ship's own action asked for: a change to it is charged
             command[..., 0] = self.authority.rudder_deg(command[..., 0], ships, own, self, self.transit.autopilot)
-        self.command = np.where(self.active[..., None], command, self.command)
+        self.command = command  # every change above was to an active ship's
         self.on_autopilot = on_autopilot
 
-    def _authorised_speed(self, speed: np.ndarray, ships: np.ndarray) -> np.ndarray:
-        return authorised_speed(speed, self.command[..., 1], self.report, self.enc_state.encounter, self.cfg, ships)
+    def _authorise_speed(self, command: np.ndarray, ships: np.ndarray) -> None:
+        authorise_speed(command, self.command, self.report, self.enc_state.encounter, self.cfg, ships)
 
     def _sense(self) -> None:
         """What every ship senses after the dynamics: position, velocity, radar, domain, land, encounters (the env's,
