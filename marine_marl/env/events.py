@@ -106,31 +106,53 @@ def settle(
     grounded: np.ndarray,
     reached: np.ndarray,
     was_active: np.ndarray,
+    active: np.ndarray,
+    restarted: np.ndarray,
     steps: np.ndarray,
     max_steps: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """(terminated, truncated) (B, N): ended by this step's collision, grounding or goal (``endings``, after the
-    hooks' say), or, still active, by the step cap (``steps`` and ``max_steps`` (B,)); each such ship's ``Outcome``
-    written into ``outcome`` (B, N)."""
-    terminated, truncated = np.empty(outcome.shape, np.bool_), np.empty(outcome.shape, np.bool_)
+) -> tuple[np.ndarray, ...]:
+    """(terminated, truncated, ended, collided, active) (B, N): ended by this step's collision, grounding or goal
+    (the ``Judge``'s, after the hooks' say), or, still active, by the step cap (``steps`` and ``max_steps`` (B,));
+    either; collided or aground; and active on the next step: active before it and not ended, or in an env
+    ``restarted`` (B,) this step. Each ended ship's ``Outcome`` is written into ``outcome`` (B, N)."""
+    flags = np.empty((5, *outcome.shape), np.bool_)
     codes = Outcome.COLLISION, Outcome.GROUNDING, Outcome.GOAL, Outcome.TIMEOUT
-    _settle(outcome, hit, grounded, reached, was_active, steps, max_steps, codes, terminated, truncated)
-    return terminated, truncated
+    _settle(outcome, hit, grounded, reached, was_active, active, restarted, steps, max_steps, codes, *flags)
+    return tuple(flags)
 
 
 @numba.njit(cache=True)
-def _settle(outcome, hit, grounded, reached, was_active, steps, max_steps, codes, terminated, truncated):
+def _settle(
+    outcome,
+    hit,
+    grounded,
+    reached,
+    was_active,
+    active,
+    restarted,
+    steps,
+    max_steps,
+    codes,
+    term,
+    trunc,
+    ended,
+    hit_or_aground,
+    now,
+):
     for b in range(outcome.shape[0]):
         for i in range(outcome.shape[1]):
-            terminated[b, i] = hit[b, i] or grounded[b, i] or reached[b, i]
-            truncated[b, i] = was_active[b, i] and not terminated[b, i] and steps[b] >= max_steps[b]
+            term[b, i] = hit[b, i] or grounded[b, i] or reached[b, i]
+            trunc[b, i] = was_active[b, i] and not term[b, i] and steps[b] >= max_steps[b]
+            ended[b, i] = term[b, i] or trunc[b, i]
+            hit_or_aground[b, i] = hit[b, i] or grounded[b, i]
+            now[b, i] = (was_active[b, i] and not ended[b, i]) or (active[b, i] and restarted[b])
             if hit[b, i]:
                 outcome[b, i] = codes[0]
             elif grounded[b, i]:
                 outcome[b, i] = codes[1]
             elif reached[b, i]:
                 outcome[b, i] = codes[2]
-            elif truncated[b, i]:
+            elif trunc[b, i]:
                 outcome[b, i] = codes[3]
 
 

@@ -343,13 +343,10 @@ class World:
             events.new_goals(self, reached)
             self._goal_geometry()
             reached = np.zeros_like(reached)
-        terminated, truncated = events.settle(
-            self.outcome, hit_ship, grounded, reached, was_active, self.steps, self.max_steps
+        terminated, truncated, ended, self.collided, self.active = events.settle(
+            self.outcome, hit_ship, grounded, reached, was_active, self.active, restarted, self.steps, self.max_steps
         )
-        self.collided = hit_ship | grounded
         obs = self.observations()  # the last observation of an ended ship still shows how it ended
-        ended = terminated | truncated
-        self.active = (was_active & ~ended) | (self.active & restarted[:, None])
         if self.cfg.episode_end == "own":  # the episode is the own ship's: the others stop with it
             own_ended = ended[np.arange(self.n_envs), self.own]
             self.active[own_ended] = False
