@@ -36,13 +36,14 @@ from marine_marl.scenario import Scenario
 from marine_marl.sensing.course import CourseLog
 from marine_marl.sensing.encounter import EncounterReport, EncounterState
 from marine_marl.sensing.ship_domain import DomainLines
-from marine_marl.units import NM, kn_to_ms, wrap_pi
-from marine_marl.vessel import load_vessel_type
+from marine_marl.units import KN, NM, kn_to_ms, wrap_pi
+from marine_marl.vessel import dynamics, load_vessel_type
 from marine_marl.vessel.disturbances import weather_array
 from marine_marl.vessel.dynamics import ShipState, vessel_params
-from marine_marl.vessel.dynamics import step as dynamics_step
 
 __all__ = ["Outcome", "StepResult", "World"]
+
+COMMAND_SI = np.array([np.pi / 180.0, KN])  # [rudder deg, speed kn] to [rad, m/s], as np.radians and kn_to_ms
 
 
 @dataclass(eq=False)
@@ -225,17 +226,18 @@ class World:
         actions, driven = step_inputs(actions, driven, self.real.shape)
         driven = driven & self.active  # a new array: the caller keeps its own
         self._command(actions, driven)
-        dynamics_step(
+        si = self.command * COMMAND_SI  # [rad, m/s], one product for both columns
+        dynamics.advance(
             self.state,
             self.params,
-            np.radians(self.command[..., 0]),
-            kn_to_ms(self.command[..., 1]),
+            si[..., 0],
+            si[..., 1],
+            self.active,  # ended, offstage and padded ships stay where they are
             self.t,
             self.dt_s,
             self.weather,
             self.cfg.max_substep_s,
-            parallel=self._threads,
-            moving=self.active,  # ended, offstage and padded ships stay where they are
+            self._threads,
         )
         self.t += self.dt_s
         self.steps += 1

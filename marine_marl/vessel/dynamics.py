@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import lru_cache
 
 import numba
 import numpy as np
@@ -368,6 +369,7 @@ def _advance_env(e, state, params, weather, rudder_cmd, speed_cmd, moving, t0, h
         state[e, i, S_DELTA] = delta
 
 
+@lru_cache(maxsize=64)
 def substeps(dt: float, max_substep: float = MAX_SUBSTEP_S) -> tuple[int, float]:
     """(n, h): the fewest equal substeps h ≤ max_substep that make up dt."""
     n = max(1, math.ceil(dt / max_substep - 1e-9))
@@ -402,11 +404,28 @@ def step(
         weather = np.zeros((shape[0], N_WEATHER))
     elif weather.shape != (shape[0], N_WEATHER):
         raise ValueError(f"weather shape {weather.shape}, expected ({shape[0]}, {N_WEATHER})")
-    n, h = substeps(dt, max_substep)
     moving = np.ones(shape, bool) if moving is None else _per_ship(moving, shape, np.bool_)
-    advance = _advance_parallel if parallel else _advance_serial  # the same numbers either way
     rudder, speed = _per_ship(rudder_cmd, shape, np.float64), _per_ship(speed_cmd, shape, np.float64)
-    advance(state.data, params, weather, rudder, speed, moving, float(t), h, n)
+    advance(state, params, rudder, speed, moving, t, dt, weather, max_substep, parallel)
+
+
+def advance(
+    state: ShipState,
+    params: np.ndarray,
+    rudder_cmd: np.ndarray,
+    speed_cmd: np.ndarray,
+    moving: np.ndarray,
+    t: float,
+    dt: float,
+    weather: np.ndarray,
+    max_substep: float,
+    parallel: bool,
+) -> None:
+    """``step`` without its checks, for a caller that holds every array in its shape already: the commands
+    (n_envs, n_ships) float64, of any strides; ``moving`` bool and ``weather`` as ``step`` takes them."""
+    n, h = substeps(dt, max_substep)
+    kernel = _advance_parallel if parallel else _advance_serial  # the same numbers either way
+    kernel(state.data, params, weather, rudder_cmd, speed_cmd, moving, float(t), h, n)
 
 
 def velocity_over_ground(state: ShipState, weather: np.ndarray | None = None) -> np.ndarray:
