@@ -596,3 +596,19 @@ def test_a_compiled_pass_hashes_the_source_of_every_kernel_it_calls(module):
     stamp = sources_hash(m.KERNEL_MODULES)
     passes = [v for v in vars(m).values() if isinstance(v, CPUDispatcher) and v.py_func.__closure__]
     assert passes and all([c.cell_contents for c in p.py_func.__closure__] == [stamp] for p in passes)
+
+
+def test_the_segment_cell_changes_no_reading():
+    # segment_cell_nm is a speed setting: radar lines and land distances are exact at any cell
+    sc = load_scenario(ROOT / "scenarios/table5_quanzhou.yaml")
+    runs = []
+    for cell in (0.2, 0.75, 2.0):
+        w = World([sc, sc], env_config(segment_cell_nm=cell))
+        w.reset(1)
+        rng = np.random.default_rng(0)
+        high = np.stack([w.max_rudder_deg, w.max_speed_kn], axis=-1)
+        seen = [w.step(rng.uniform(high * [-1.0, 0.0], high), w.active.copy(), autoreset=True).obs for _ in range(40)]
+        runs.append((np.stack(seen), w.land_nm.copy(), w.state.data.copy()))
+    assert (runs[0][0][..., :37] < 5.0).any()  # land in sight
+    for other in runs[1:]:
+        assert all(np.array_equal(a, b) for a, b in zip(runs[0], other))

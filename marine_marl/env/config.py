@@ -104,7 +104,12 @@ class EnvConfig(BaseModel):
         "waypoints_in_sight, the transit autopilot) when the straight track to "
         "it keeps more than this from land, nm.",
     )
-    segment_cell_nm: float = Field(0.25, gt=0.0, description="Cell of the coastline segment grid, nm.")
+    segment_cell_nm: float = Field(
+        0.75,
+        gt=0.0,
+        description="Cell of the coastline segment grid, nm: speed alone, every reading is exact whatever the cell "
+        '(docs/experiments.md, "Throughput of the env and of training").',
+    )
     max_substep_s: float = Field(
         MAX_SUBSTEP_S, gt=0.0, le=0.5, description='Longest physics substep, s (docs/model.md, "Integration").'
     )
