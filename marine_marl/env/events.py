@@ -35,6 +35,7 @@ class Judge:
     def __init__(self, w: World):
         self._rewards = reward_constants(w.cfg.rewards, w.d_collision_nm, w.d_goal_nm)
         self._no_charge = np.zeros(w.real.shape)  # without the course authority nothing is taken off Eq. 20
+        self._pass = _judge_parallel if w._threads else _judge_serial
 
     def __call__(self, w: World, was_active: np.ndarray, driven: np.ndarray) -> tuple:
         """(hit, grounded, reached, rewards): who collided, ran aground and reached the goal this step, in that order
@@ -44,7 +45,7 @@ class Judge:
         B, N = w.real.shape
         d_obstacle, flags, out = np.empty((B, N)), np.empty((3, B, N), np.bool_), np.empty((6, B, N))
         charge = self._no_charge if w.authority is None else np.ascontiguousarray(w.authority.charge, np.float64)
-        _judge(
+        self._pass(
             (w.active, was_active, w.pass_through_ts, driven, w.report.range_nm, w.land_nm, w.d_goal)
             + (w.d_collision_nm, w.d_goal_nm, d_obstacle, *flags),
             (d_obstacle, w.land_nm, w.d_to_go, w.prev_d_to_go, w.goal_steps, w.radar, w.domain, w.report.compliance)
@@ -56,13 +57,21 @@ class Judge:
 
 def _compiled(stamp: str):
     @numba.njit(cache=True)
-    def judge(endings, rewards):
+    def serial(endings, rewards):
         assert stamp  # the closure's use: the kernels' sources (``compiled``)
         for b in range(endings[0].shape[0]):
             endings_env(b, *endings)
             rewards_env(b, *rewards)
 
-    return judge
+    @numba.njit(cache=True, parallel=True)
+    def threaded(endings, rewards):
+        assert stamp
+        # environments are independent, so threads change nothing in the result
+        for b in numba.prange(endings[0].shape[0]):
+            endings_env(b, *endings)
+            rewards_env(b, *rewards)
+
+    return serial, threaded
 
 
 @numba.njit(cache=True)
@@ -97,7 +106,7 @@ def endings_env(
 
 
 KERNEL_MODULES = (terms,)  # whose kernels the Judge calls
-_judge = _compiled(sources_hash(KERNEL_MODULES))
+_judge_serial, _judge_parallel = _compiled(sources_hash(KERNEL_MODULES))
 
 
 def settle(

@@ -316,12 +316,7 @@ def _advance_parallel(state, params, weather, rudder_cmd, speed_cmd, moving, t0,
 @njit(cache=True, fastmath=FAST)
 def _advance_env(e, state, params, weather, rudder_cmd, speed_cmd, moving, t0, h, n_sub):
     """Every moving ship of environment ``e`` through n_sub RK4 substeps of h seconds from t0."""
-    s = np.empty(N_ODE)
-    st = np.empty(N_ODE)
-    k1 = np.empty(N_ODE)
-    k2 = np.empty(N_ODE)
-    k3 = np.empty(N_ODE)
-    k4 = np.empty(N_ODE)
+    s, st, k1, k2, k3, k4 = np.empty((6, N_ODE))  # one allocation per env
     w = weather[e]
     for i in range(state.shape[1]):
         if not moving[e, i]:
