@@ -93,11 +93,11 @@ def endings_env(
 ):
     """``Judge``'s endings of env ``b``."""
     N = active.shape[1]
-    ghost = pass_through[b] & ~driven[b]  # a caller-driven ship is not on a fixed track
     for i in range(N):
         nearest = np.inf
+        ghost = pass_through[b, i] and not driven[b, i]  # a caller-driven ship is not on a fixed track
         for j in range(N):
-            if j != i and active[b, j] and not (ghost[i] and ghost[j]):
+            if j != i and active[b, j] and not (ghost and pass_through[b, j] and not driven[b, j]):
                 nearest = min(nearest, range_nm[b, i, j])
         d_obstacle[b, i] = np.minimum(nearest, land_nm[b, i])
         hit[b, i] = was_active[b, i] and nearest <= d_col
