@@ -1,10 +1,10 @@
 """The batched core: many environments of ships advanced together, every array (n_envs, n_ships, ...).
 
 One step: commands (``commands``) -> Fossen dynamics (``vessel``) -> sensing (radar lines, ship domain, encounters,
-route following: ``route``) -> events and rewards (Eq. 18-23, ``events``) -> observations (Eq. 14-16,
-``observation``). The PettingZoo env is a World of one environment; training steps hundreds at once through the same
-code. Environments may hold different scenarios (charts, ships) as long as the ship count fits: smaller scenarios are
-padded with ships that never become active.
+goal geometry: one compiled pass, ``sense``; route following, ``route``) -> endings and rewards (Eq. 18-23, one
+compiled pass, ``events.Judge``) -> observations (Eq. 14-16, ``observation``). The PettingZoo env is a World of
+one environment; training steps hundreds at once through the same code. Environments may hold different scenarios
+(charts, ships) as long as the ship count fits: smaller scenarios are padded with ships that never become active.
 
 Ships that the caller does not drive in a step are driven by their scenario controller, batched per controller. The
 training waters change how episodes go through ``WorldHooks`` (``hooks``), given to the constructor.
