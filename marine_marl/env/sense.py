@@ -83,9 +83,9 @@ def _sense_env(b, grid, motion, radar_in, domain, land, course_in, encounter_in,
     radar_env(
         b, grid, chart[b], pos, heading, active, sin_rel, cos_rel, range_nm, radius, sin_min_half, lengths, hit, ship
     )
-    sog, r = motion[5], np.empty(4)
+    sog = motion[5]
     for i in range(sog.shape[1]):
-        domain_lines_of(sog[b, i], domain[0][b, i], *domain[1:-1], r, domain[-1][b, i])
+        domain_lines_of(sog[b, i], domain[0][b, i], *domain[1:-1], domain[-1][b, i])
     nearest_env(b, grid, *land)
     if course_in[0]:
         log_and_mean_env(b, *course_in[1:])

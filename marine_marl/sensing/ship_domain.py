@@ -115,33 +115,35 @@ def _coefficients(cfg: DomainConfig) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _radii(v, length_m, coefficients, v_ref, r):
-    """Eq. 1 on the four axes: r_q = α_q · L · (1 + κ_q (|v| / v_ref)^p_q), nm, into r (4,)."""
-    x = abs(v) / v_ref
-    for q in range(4):
-        r[q] = coefficients[0, q] * length_m / NM * (1.0 + coefficients[1, q] * x ** coefficients[2, q])
+def _radius(x, length_m, coefficients, q):
+    """Eq. 1 on axis q: r_q = α_q · L · (1 + κ_q x^p_q), nm, x = |v| / v_ref."""
+    return coefficients[0, q] * length_m / NM * (1.0 + coefficients[1, q] * x ** coefficients[2, q])
 
 
 @numba.njit(cache=True)
 def _quadrant_kernel(v, length_m, coefficients, v_ref, out):
     for k in range(v.shape[0]):
-        _radii(v[k], length_m[k], coefficients, v_ref, out[k])
+        for q in range(4):
+            out[k, q] = _radius(abs(v[k]) / v_ref, length_m[k], coefficients, q)
 
 
 @numba.njit(cache=True)
 def _domain_kernel(v, length_m, coefficients, v_ref, along, across, cos_e, sin_e, e, out):
-    r = np.empty(4)
     for k in range(v.shape[0]):
-        domain_lines_of(v[k], length_m[k], coefficients, v_ref, along, across, cos_e, sin_e, e, r, out[k])
+        domain_lines_of(v[k], length_m[k], coefficients, v_ref, along, across, cos_e, sin_e, e, out[k])
 
 
 @numba.njit(cache=True)
-def domain_lines_of(v, length_m, coefficients, v_ref, along, across, cos_e, sin_e, e, r, out):
-    """One ship's radii on the lines into ``out`` (n,), ``r`` (4,) scratch; the arguments after ``length_m`` are
-    ``DomainLines.tables`` (a compiled pass calls it per ship)."""
-    _radii(v, length_m, coefficients, v_ref, r)
-    for q in range(4):
-        r[q] = r[q] ** -e
+def domain_lines_of(v, length_m, coefficients, v_ref, along, across, cos_e, sin_e, e, out):
+    """One ship's radii on the lines into ``out`` (n,); the arguments after ``length_m`` are ``DomainLines.tables``
+    (a compiled pass calls it per ship)."""
+    x = abs(v) / v_ref
+    r = (  # R_q^-e of the four axes, a tuple: no allocation in the threads
+        _radius(x, length_m, coefficients, 0) ** -e,
+        _radius(x, length_m, coefficients, 1) ** -e,
+        _radius(x, length_m, coefficients, 2) ** -e,
+        _radius(x, length_m, coefficients, 3) ** -e,
+    )
     for m in range(out.shape[0]):
         # On (|x|/R_x)^e + (|y|/R_y)^e = 1 along the line: r^-e = |cos|^e R_x^-e + |sin|^e R_y^-e.
         total = r[along[m]] * cos_e[m] + r[across[m]] * sin_e[m]
