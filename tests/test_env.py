@@ -612,3 +612,20 @@ def test_the_segment_cell_changes_no_reading():
     assert (runs[0][0][..., :37] < 5.0).any()  # land in sight
     for other in runs[1:]:
         assert all(np.array_equal(a, b) for a, b in zip(runs[0], other))
+
+
+def test_threads_change_no_number_of_an_episode():
+    # the dynamics, the sense pass and the Judge spread the envs over numba's threads in large batches
+    scs = [load_scenario(ROOT / "scenarios" / n) for n in ("table4_nanjing_zhenjiang.yaml", "table5_quanzhou.yaml")]
+    runs = []
+    for threads_min_envs in (1, 1000):
+        w = World(scs * 3, env_config(threads_min_envs=threads_min_envs))
+        assert w._threads == (threads_min_envs == 1)
+        w.reset(5)
+        rng = np.random.default_rng(0)
+        high = np.stack([w.max_rudder_deg, w.max_speed_kn], axis=-1)
+        steps = [w.step(rng.uniform(high * [-1.0, 0.0], high), w.real.copy(), autoreset=True) for _ in range(200)]
+        runs.append([np.stack([getattr(r, k) for r in steps]) for k in ("obs", "terminated", "reset")])
+        runs[-1] += [np.stack([r.rewards.total for r in steps]), w.state.data, w.report.compliance]
+    assert runs[0][1].any() and runs[0][2].any()  # ships ended and envs restarted
+    assert all(np.array_equal(a, b) for a, b in zip(*runs))
