@@ -14,6 +14,8 @@ API (every array is shaped (n_envs, n_ships), SI units; the same compiled kernel
   to [0, max speed]; both held over the interval, scalars broadcast. ``moving`` (bool, (n_envs, n_ships)): only these
   ships move, the others keep their state (ships out of the episode cost nothing). Same inputs give bit-identical
   outputs.
+- ``advance(state, params, rudder_cmd, speed_cmd, moving, t, dt, weather, max_substep, parallel)``: ``step`` without
+  its checks and broadcasting, for a caller (the World) whose arrays already have every shape.
 - ``ground_velocity(state, weather)``: velocity over ground (east, north), m/s; ``velocity_over_ground`` the same as one
   (n_envs, n_ships, 2) array; ``sensed_motion`` it and the position in the sensors' nm and kn, in one pass.
 
@@ -485,6 +487,7 @@ __all__ = [
     "MAX_SUBSTEP_S",
     "N_PARAMS",
     "ShipState",
+    "advance",
     "ground_velocity",
     "sensed_motion",
     "step",
