@@ -190,9 +190,12 @@ def _pool(workers: int) -> Iterator[ProcessPoolExecutor]:
         yield pool
     except BaseException:
         procs = list((pool._processes or {}).values())  # no public way before Python 3.14's terminate_workers
+        manager = pool._executor_manager_thread  # once shut down, it joins the workers itself
         pool.shutdown(wait=False, cancel_futures=True)
         for p in procs:
             p.terminate()
+        if manager is not None:  # a join here beside its own would race it for the exit codes (one gets ECHILD)
+            manager.join()
         for p in procs:
             p.join()
         raise
